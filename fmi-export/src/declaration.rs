@@ -1,0 +1,116 @@
+//! The one declaration of an FMU's interface: its variables (with their accessors into the model),
+//! units, enumeration types, default experiment and documentation.
+//!
+//! Everything an FMU says about itself is derived from this table: the C ABI's value-reference
+//! lookup, the settability rules, the modelDescription.xml (start values are read from a freshly
+//! built model, so they cannot drift from the model's defaults), the GUID and the HTML
+//! documentation.
+
+pub use model_description::{Causality, Initial, Variability};
+
+/// An FMU's whole interface. `M` is the model type the accessors read and write.
+pub struct FmuDeclaration<M: 'static> {
+    /// `modelName`.
+    pub model_name: &'static str,
+    /// `modelIdentifier`: the shared library's base name inside the `.fmu`.
+    pub model_identifier: &'static str,
+    /// One-line description (`description` attribute).
+    pub description: &'static str,
+    pub author: &'static str,
+    /// Version of the model (not of FMI).
+    pub version: &'static str,
+    pub license: &'static str,
+    /// `<ModelVariables>`, in this order in the XML. Value references are unique per base type.
+    pub variables: &'static [Variable<M>],
+    /// `<UnitDefinitions>`.
+    pub units: &'static [UnitDeclaration],
+    /// Enumeration `<SimpleType>`s of `<TypeDefinitions>`.
+    pub enumerations: &'static [EnumerationDeclaration],
+    /// `<DefaultExperiment>`.
+    pub default_experiment: DefaultExperimentDeclaration,
+    /// An HTML fragment (equations, notes) placed in `documentation/index.html` above the
+    /// generated variable tables.
+    pub documentation_html: &'static str,
+}
+
+/// One `<ScalarVariable>`.
+pub struct Variable<M: 'static> {
+    pub name: &'static str,
+    pub value_reference: u32,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    /// `None`: the standard's default for this causality/variability.
+    pub initial: Option<Initial>,
+    /// Type, unit, bounds and the accessors.
+    pub value: Value<M>,
+    /// For outputs: names of the inputs this output depends on within the same communication
+    /// point (direct feedthrough), written to `<ModelStructure><Outputs>` as `dependencies`.
+    /// Empty: depends on no input.
+    pub depends_on: &'static [&'static str],
+}
+
+/// Type, attributes and accessors of a variable. `set` is `None` for variables nobody may set
+/// (outputs with `initial="calculated"`); the export layer decides *when* a setter may be called.
+pub enum Value<M: 'static> {
+    Real {
+        unit: Option<&'static str>,
+        min: Option<f64>,
+        max: Option<f64>,
+        get: fn(&M) -> f64,
+        set: Option<fn(&mut M, f64)>,
+    },
+    Integer {
+        min: Option<i32>,
+        max: Option<i32>,
+        get: fn(&M) -> i32,
+        set: Option<fn(&mut M, i32)>,
+    },
+    Boolean {
+        get: fn(&M) -> bool,
+        set: Option<fn(&mut M, bool)>,
+    },
+    /// An FMI Enumeration variable: accessed through `fmi2Get/SetInteger`; `type_name` names one of
+    /// the declaration's `enumerations`, and only its item values may be set.
+    Enumeration {
+        type_name: &'static str,
+        get: fn(&M) -> i32,
+        set: Option<fn(&mut M, i32)>,
+    },
+}
+
+impl<M> Value<M> {
+    /// The FMI base type through which the C API reaches this variable.
+    pub fn base_type(&self) -> model_description::BaseType {
+        use model_description::BaseType;
+        match self {
+            Value::Real { .. } => BaseType::Real,
+            Value::Integer { .. } | Value::Enumeration { .. } => BaseType::Integer,
+            Value::Boolean { .. } => BaseType::Boolean,
+        }
+    }
+}
+
+/// A `<Unit>` with its SI base-unit exponents.
+pub struct UnitDeclaration {
+    pub name: &'static str,
+    /// Exponents of kg, m, s, A, K, mol, cd, rad (all zero for a dimensionless unit such as MU).
+    pub base: [i32; 8],
+    pub factor: f64,
+}
+
+/// An Enumeration `<SimpleType>`.
+pub struct EnumerationDeclaration {
+    pub name: &'static str,
+    pub description: &'static str,
+    /// `(name, value, description)` of each item.
+    pub items: &'static [(&'static str, i32, &'static str)],
+}
+
+/// `<DefaultExperiment>`.
+pub struct DefaultExperimentDeclaration {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+    pub tolerance: Option<f64>,
+}

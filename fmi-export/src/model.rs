@@ -1,0 +1,48 @@
+//! What a model must provide to become an FMU. The model itself (its physics or control law) lives
+//! in its own crate and knows nothing of FMI; an adapter type implements this trait.
+
+use crate::declaration::FmuDeclaration;
+use crate::snapshot::{StateReader, StateWriter};
+
+/// A co-simulation model the export layer can wrap.
+///
+/// Contract, which the export layer relies on:
+/// - `new` builds the model with every variable at its start value;
+/// - setters (in the declaration) only store values: checks that involve several variables belong
+///   in `validate`;
+/// - `compute_outputs` makes the outputs consistent with the current inputs and internal state
+///   (direct feedthrough); the export layer calls it lazily, before a read that follows a write or
+///   a step;
+/// - `do_step` either succeeds or leaves the model as it was;
+/// - none of `compute_outputs`, `do_step` or the accessors allocates (the hot loop is
+///   allocation-free).
+pub trait Model: Clone + Send + Sized + 'static {
+    /// The FMU's interface.
+    fn declaration() -> &'static FmuDeclaration<Self>;
+
+    /// The model with every variable at its start value.
+    fn new() -> Self;
+
+    /// Checks the parameters as a whole (e.g. "Phi_h must be positive"). Called at
+    /// `fmi2ExitInitializationMode` and after a tunable parameter is changed during the simulation
+    /// (a failure there rolls the change back).
+    fn validate(&self) -> Result<(), String>;
+
+    /// Leaves initialization mode at `start_time`: parameters are final, derive what depends on
+    /// them. Called after `validate` succeeded.
+    fn initialize(&mut self, start_time: f64) -> Result<(), String>;
+
+    /// Makes the outputs consistent with the inputs and internal state at the current time.
+    fn compute_outputs(&mut self) {}
+
+    /// Advances the model from `time` by `step` with the inputs held. On `Err` the model must be
+    /// unchanged.
+    fn do_step(&mut self, time: f64, step: f64) -> Result<(), String>;
+
+    /// Writes every value that defines the model's state (parameters, inputs, internal states) for
+    /// `fmi2SerializeFMUstate`.
+    fn save(&self, out: &mut StateWriter);
+
+    /// Reads what `save` wrote. Called on a model built by `new`.
+    fn load(&mut self, input: &mut StateReader<'_>) -> Result<(), String>;
+}

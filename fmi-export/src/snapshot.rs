@@ -1,0 +1,154 @@
+//! FMU state: in-memory snapshots (`fmi2GetFMUstate`) and their serialized form
+//! (`fmi2SerializeFMUstate`).
+//!
+//! Serialized layout (all little-endian), version 1:
+//! ```text
+//! magic        8 bytes  b"RSFMU2ST"
+//! version      u32      1
+//! identifier   u32 len + UTF-8   model identifier
+//! guid         u32 len + UTF-8   the FMU's GUID (the interface the state belongs to)
+//! payload      u64 len + bytes   export-layer fields, then the model's `save`
+//! checksum     u64      FNV-1a 64 of every byte before it
+//! ```
+//! Deserialization checks every field: a buffer of the wrong length, of another model or
+//! interface, or with a bad checksum is rejected with a message, never half-read.
+
+/// Serialized-state format version; bump it when the layout changes.
+pub const FORMAT_VERSION: u32 = 1;
+pub(crate) const MAGIC: &[u8; 8] = b"RSFMU2ST";
+
+/// Appends values to a serialized state. Used by [`crate::Model::save`].
+#[derive(Default, Debug)]
+pub struct StateWriter {
+    bytes: Vec<u8>,
+}
+
+impl StateWriter {
+    pub fn new() -> Self {
+        Self::default()
+    }
+    pub fn f64(&mut self, value: f64) {
+        self.bytes.extend_from_slice(&value.to_bits().to_le_bytes());
+    }
+    pub fn f64s(&mut self, values: &[f64]) {
+        for &v in values {
+            self.f64(v);
+        }
+    }
+    pub fn i32(&mut self, value: i32) {
+        self.bytes.extend_from_slice(&value.to_le_bytes());
+    }
+    pub fn u32(&mut self, value: u32) {
+        self.bytes.extend_from_slice(&value.to_le_bytes());
+    }
+    pub fn u64(&mut self, value: u64) {
+        self.bytes.extend_from_slice(&value.to_le_bytes());
+    }
+    pub fn bool(&mut self, value: bool) {
+        self.bytes.push(u8::from(value));
+    }
+    pub fn bytes(&mut self, value: &[u8]) {
+        self.bytes.extend_from_slice(value);
+    }
+    /// A length-prefixed UTF-8 string.
+    pub fn str(&mut self, value: &str) {
+        // A state string longer than 4 GiB is not a state anyone serializes; saturate.
+        self.u32(u32::try_from(value.len()).unwrap_or(u32::MAX));
+        self.bytes(value.as_bytes());
+    }
+    pub fn len(&self) -> usize {
+        self.bytes.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.bytes.is_empty()
+    }
+    pub fn into_bytes(self) -> Vec<u8> {
+        self.bytes
+    }
+    pub fn as_bytes(&self) -> &[u8] {
+        &self.bytes
+    }
+}
+
+/// Reads values back in the order a [`StateWriter`] wrote them; every read checks the length.
+#[derive(Debug)]
+pub struct StateReader<'a> {
+    bytes: &'a [u8],
+    position: usize,
+}
+
+impl<'a> StateReader<'a> {
+    pub fn new(bytes: &'a [u8]) -> Self {
+        Self { bytes, position: 0 }
+    }
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        let end = self
+            .position
+            .checked_add(n)
+            .filter(|&end| end <= self.bytes.len())
+            .ok_or_else(|| {
+                format!(
+                    "serialized state is truncated: needed {n} more bytes at offset {}, {} left",
+                    self.position,
+                    self.bytes.len() - self.position
+                )
+            })?;
+        let slice = &self.bytes[self.position..end];
+        self.position = end;
+        Ok(slice)
+    }
+    fn array<const N: usize>(&mut self) -> Result<[u8; N], String> {
+        let mut out = [0u8; N];
+        out.copy_from_slice(self.take(N)?);
+        Ok(out)
+    }
+    pub fn f64(&mut self) -> Result<f64, String> {
+        Ok(f64::from_bits(u64::from_le_bytes(self.array()?)))
+    }
+    pub fn f64s(&mut self, out: &mut [f64]) -> Result<(), String> {
+        for v in out.iter_mut() {
+            *v = self.f64()?;
+        }
+        Ok(())
+    }
+    pub fn i32(&mut self) -> Result<i32, String> {
+        Ok(i32::from_le_bytes(self.array()?))
+    }
+    pub fn u32(&mut self) -> Result<u32, String> {
+        Ok(u32::from_le_bytes(self.array()?))
+    }
+    pub fn u64(&mut self) -> Result<u64, String> {
+        Ok(u64::from_le_bytes(self.array()?))
+    }
+    pub fn bool(&mut self) -> Result<bool, String> {
+        match self.take(1)?[0] {
+            0 => Ok(false),
+            1 => Ok(true),
+            other => Err(format!(
+                "serialized state holds {other} where a boolean (0 or 1) belongs"
+            )),
+        }
+    }
+    pub fn bytes(&mut self, n: usize) -> Result<&'a [u8], String> {
+        self.take(n)
+    }
+    pub fn str(&mut self) -> Result<&'a str, String> {
+        let n = self.u32()? as usize;
+        std::str::from_utf8(self.take(n)?)
+            .map_err(|_| "serialized state holds invalid UTF-8".to_string())
+    }
+    /// Bytes not read yet.
+    pub fn remaining(&self) -> usize {
+        self.bytes.len() - self.position
+    }
+}
+
+/// FNV-1a, 64 bit: the checksum of a serialized state (detects corruption, not an attacker).
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        hash ^= u64::from(b);
+        hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    hash
+}

@@ -1,0 +1,1 @@
+//! FISC FMU shared library (in progress).

@@ -1,0 +1,1 @@
+//! FISC controller (in progress).

@@ -1,0 +1,1 @@
+//! CE150 FMU shared library (in progress).

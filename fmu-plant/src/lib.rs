@@ -1,0 +1,1 @@
+//! CE150 plant (in progress).
