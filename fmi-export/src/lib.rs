@@ -1,8 +1,349 @@
-//! The FMI 2.0 Co-Simulation export layer (work in progress: see ARCHITECTURE.md).
+//! The FMI 2.0 Co-Simulation export layer.
+//!
+//! A model crate implements [`Model`] for an adapter type and declares its variables once in an
+//! [`FmuDeclaration`]. From that one declaration this crate derives
+//! - the C ABI: [`export_fmi2!`] emits every FMI 2.0 CS function for the type, each going through
+//!   the one guard of [`ffi`] (state machine table, pointer checks, panic catching, logging);
+//! - the `modelDescription.xml` and the HTML documentation ([`describe`]);
+//! - the GUID (a hash of the interface, [`describe::guid`]).
+//!
+//! Layers, inner to outer: [`declaration`] and [`model`] (what a model provides),
+//! [`state_machine`] (the allowed-state table), [`instance`] (one instance in safe Rust),
+//! [`snapshot`] (FMU state), [`logging`], [`ffi`] (the only `unsafe`).
 pub mod declaration;
+pub mod describe;
+pub mod ffi;
+pub mod instance;
+pub mod logging;
 pub mod model;
 pub mod snapshot;
+pub mod state_machine;
 
 pub use declaration::*;
 pub use model::Model;
 pub use snapshot::{StateReader, StateWriter};
+
+/// Re-exported for the expansion of [`export_fmi2!`].
+#[doc(hidden)]
+pub use fmi2_abi as abi;
+
+/// Emits the 34 FMI 2.0 Co-Simulation functions for `$model` (a type implementing [`Model`]),
+/// under their standard C names. Invoke it once, in the FMU's `cdylib` crate only: a library
+/// that links two models must not export both.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        mod fmi2_exports {
+            #![allow(non_snake_case, clippy::missing_safety_doc)]
+            use super::*;
+            use $crate::abi::*;
+            use $crate::ffi;
+            type M = $model;
+
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {
+                ffi::get_types_platform()
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2GetVersion() -> *const ::std::ffi::c_char {
+                ffi::get_version()
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetDebugLogging(
+                c: fmi2Component,
+                logging_on: fmi2Boolean,
+                n: usize,
+                categories: *const fmi2String,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::set_debug_logging::<M>(c, logging_on, n, categories) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2Instantiate(
+                instance_name: fmi2String,
+                fmu_type: fmi2Type,
+                guid: fmi2String,
+                resource_location: fmi2String,
+                functions: *const fmi2CallbackFunctions,
+                visible: fmi2Boolean,
+                logging_on: fmi2Boolean,
+            ) -> fmi2Component {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe {
+                    ffi::instantiate::<M>(
+                        instance_name,
+                        fmu_type,
+                        guid,
+                        resource_location,
+                        functions,
+                        visible,
+                        logging_on,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::free_instance::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2SetupExperiment(
+                c: fmi2Component,
+                tolerance_defined: fmi2Boolean,
+                tolerance: fmi2Real,
+                start_time: fmi2Real,
+                stop_time_defined: fmi2Boolean,
+                stop_time: fmi2Real,
+            ) -> fmi2Status {
+                ffi::setup_experiment::<M>(
+                    c,
+                    tolerance_defined,
+                    tolerance,
+                    start_time,
+                    stop_time_defined,
+                    stop_time,
+                )
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+                ffi::enter_initialization_mode::<M>(c)
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+                ffi::exit_initialization_mode::<M>(c)
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+                ffi::terminate::<M>(c)
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+                ffi::reset::<M>(c)
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *mut fmi2Real,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_real::<M>(c, vr, nvr, value) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *mut fmi2Integer,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_integer::<M>(c, vr, nvr, value) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_boolean::<M>(c, vr, nvr, value) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *mut fmi2String,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_string::<M>(c, vr, nvr, value) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetReal(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *const fmi2Real,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::set_real::<M>(c, vr, nvr, value) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetInteger(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *const fmi2Integer,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::set_integer::<M>(c, vr, nvr, value) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetBoolean(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *const fmi2Boolean,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::set_boolean::<M>(c, vr, nvr, value) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetString(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: *const fmi2String,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::set_string::<M>(c, vr, nvr, value) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetFMUstate(
+                c: fmi2Component,
+                state: *mut fmi2FMUstate,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_fmu_state::<M>(c, state) }
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+                ffi::set_fmu_state::<M>(c, state)
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2FreeFMUstate(
+                c: fmi2Component,
+                state: *mut fmi2FMUstate,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::free_fmu_state::<M>(c, state) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+                c: fmi2Component,
+                state: fmi2FMUstate,
+                size: *mut usize,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::serialized_fmu_state_size::<M>(c, state, size) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(
+                c: fmi2Component,
+                state: fmi2FMUstate,
+                serialized: *mut fmi2Byte,
+                size: usize,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::serialize_fmu_state::<M>(c, state, serialized, size) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+                c: fmi2Component,
+                serialized: *const fmi2Byte,
+                size: usize,
+                state: *mut fmi2FMUstate,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::deserialize_fmu_state::<M>(c, serialized, size, state) }
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2GetDirectionalDerivative(
+                c: fmi2Component,
+                _unknowns: *const fmi2ValueReference,
+                _n_unknowns: usize,
+                _knowns: *const fmi2ValueReference,
+                _n_knowns: usize,
+                _dv_known: *const fmi2Real,
+                _dv_unknown: *mut fmi2Real,
+            ) -> fmi2Status {
+                ffi::get_directional_derivative::<M>(c)
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2SetRealInputDerivatives(
+                c: fmi2Component,
+                _vr: *const fmi2ValueReference,
+                _nvr: usize,
+                _order: *const fmi2Integer,
+                _value: *const fmi2Real,
+            ) -> fmi2Status {
+                ffi::set_real_input_derivatives::<M>(c)
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2GetRealOutputDerivatives(
+                c: fmi2Component,
+                _vr: *const fmi2ValueReference,
+                _nvr: usize,
+                _order: *const fmi2Integer,
+                _value: *mut fmi2Real,
+            ) -> fmi2Status {
+                ffi::get_real_output_derivatives::<M>(c)
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2DoStep(
+                c: fmi2Component,
+                current_communication_point: fmi2Real,
+                communication_step_size: fmi2Real,
+                no_set_fmu_state_prior_to_current_point: fmi2Boolean,
+            ) -> fmi2Status {
+                ffi::do_step::<M>(
+                    c,
+                    current_communication_point,
+                    communication_step_size,
+                    no_set_fmu_state_prior_to_current_point,
+                )
+            }
+            #[unsafe(no_mangle)]
+            pub extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+                ffi::cancel_step::<M>(c)
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetStatus(
+                c: fmi2Component,
+                kind: fmi2StatusKind,
+                value: *mut fmi2Status,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_status::<M>(c, kind, value) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetRealStatus(
+                c: fmi2Component,
+                kind: fmi2StatusKind,
+                value: *mut fmi2Real,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_real_status::<M>(c, kind, value) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(
+                c: fmi2Component,
+                kind: fmi2StatusKind,
+                value: *mut fmi2Integer,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_integer_status::<M>(c, kind, value) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(
+                c: fmi2Component,
+                kind: fmi2StatusKind,
+                value: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_boolean_status::<M>(c, kind, value) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetStringStatus(
+                c: fmi2Component,
+                kind: fmi2StatusKind,
+                value: *mut fmi2String,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_string_status::<M>(c, kind, value) }
+            }
+        }
+    };
+}

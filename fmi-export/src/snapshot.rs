@@ -152,3 +152,112 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     }
     hash
 }
+
+use crate::model::Model;
+use crate::state_machine::MachineState;
+
+/// An FMU state: everything `fmi2SetFMUstate` needs to continue exactly from where
+/// `fmi2GetFMUstate` was called.
+#[derive(Clone)]
+pub struct Snapshot<M: Model> {
+    pub model: M,
+    pub time: f64,
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+    pub machine_state: MachineState,
+}
+
+impl<M: Model> Snapshot<M> {
+    /// The serialized form (layout in the module docs).
+    pub fn serialize(&self, guid: &str) -> Vec<u8> {
+        let mut payload = StateWriter::new();
+        payload.bool(true); // reserved: payload layout of format version 1
+        payload.u32(u32::from(self.machine_state.code()));
+        payload.f64(self.time);
+        payload.f64(self.start_time);
+        payload.bool(self.stop_time.is_some());
+        payload.f64(self.stop_time.unwrap_or(0.0));
+        self.model.save(&mut payload);
+
+        let mut out = StateWriter::new();
+        out.bytes(MAGIC);
+        out.u32(FORMAT_VERSION);
+        out.str(M::declaration().model_identifier);
+        out.str(guid);
+        out.u64(payload.len() as u64);
+        out.bytes(payload.as_bytes());
+        let checksum = fnv1a64(out.as_bytes());
+        out.u64(checksum);
+        out.into_bytes()
+    }
+
+    /// Reads a serialized state, checking every field (see the module docs).
+    pub fn deserialize(bytes: &[u8], guid: &str) -> Result<Self, String> {
+        let identifier = M::declaration().model_identifier;
+        if bytes.len() < MAGIC.len() + 8 || &bytes[..MAGIC.len()] != MAGIC {
+            return Err(format!(
+                "not a serialized FMU state of this export layer ({} bytes, bad magic)",
+                bytes.len()
+            ));
+        }
+        let (body, checksum) = bytes.split_at(bytes.len() - 8);
+        let mut stored = [0u8; 8];
+        stored.copy_from_slice(checksum);
+        if fnv1a64(body) != u64::from_le_bytes(stored) {
+            return Err("serialized FMU state is corrupt (checksum mismatch)".to_string());
+        }
+        let mut r = StateReader::new(&body[MAGIC.len()..]);
+        let version = r.u32()?;
+        if version != FORMAT_VERSION {
+            return Err(format!(
+                "serialized FMU state has format version {version}; this FMU reads version {FORMAT_VERSION}"
+            ));
+        }
+        let their_identifier = r.str()?;
+        if their_identifier != identifier {
+            return Err(format!(
+                "serialized FMU state belongs to model \"{their_identifier}\", not \"{identifier}\""
+            ));
+        }
+        let their_guid = r.str()?;
+        if their_guid != guid {
+            return Err(format!(
+                "serialized FMU state belongs to GUID {their_guid}, this FMU is {guid}"
+            ));
+        }
+        let payload_len = r.u64()?;
+        if payload_len != r.remaining() as u64 {
+            return Err(format!(
+                "serialized FMU state has a payload of {} bytes but declares {payload_len}",
+                r.remaining()
+            ));
+        }
+        if !r.bool()? {
+            return Err("serialized FMU state has an unknown payload layout".to_string());
+        }
+        let code = r.u32()?;
+        let machine_state = u8::try_from(code)
+            .ok()
+            .and_then(MachineState::from_code)
+            .ok_or_else(|| format!("serialized FMU state holds an unknown machine state {code}"))?;
+        let time = r.f64()?;
+        let start_time = r.f64()?;
+        let has_stop = r.bool()?;
+        let stop = r.f64()?;
+        let mut model = M::new();
+        model.load(&mut r)?;
+        if r.remaining() != 0 {
+            return Err(format!(
+                "serialized FMU state has {} bytes the model did not read",
+                r.remaining()
+            ));
+        }
+        Ok(Self {
+            model,
+            time,
+            start_time,
+            stop_time: has_stop.then_some(stop),
+            machine_state,
+        })
+    }
+}

@@ -7,7 +7,7 @@
 //! Enumerations that cross the ABI (`fmi2Status`, `fmi2Type`, `fmi2StatusKind`) are
 //! `#[repr(transparent)]` newtypes over `c_int`, not Rust enums: the other side of the ABI may pass
 //! any integer, and a Rust enum holding an out-of-range value is undefined behaviour.
-#![allow(non_camel_case_types, non_snake_case)]
+#![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
 
 use std::ffi::{c_char, c_double, c_int, c_uint, c_void};
 

@@ -1,0 +1,449 @@
+//! What an FMU says about itself, derived from its [`FmuDeclaration`]: the GUID, the
+//! modelDescription.xml (as [`model_description::ModelDescription`]) and the HTML documentation.
+//!
+//! Start values are read from `M::new()`, so the XML cannot disagree with the model's defaults.
+
+use model_description as md;
+
+use crate::declaration::{Causality, FmuDeclaration, Initial, Value, Variability, Variable};
+use crate::instance::effective_initial;
+use crate::logging::CATEGORIES;
+use crate::model::Model;
+
+/// Name and version of the tool that generates our model descriptions.
+pub const GENERATION_TOOL: &str = concat!("fmi-export ", env!("CARGO_PKG_VERSION"), " (Rust)");
+
+/// Does the standard require (or allow) a start value for this variable? Required when `initial`
+/// is exact or approx, for inputs, and for parameters; forbidden otherwise (calculated, or
+/// independent).
+pub fn has_start<M>(variable: &Variable<M>) -> bool {
+    variable.causality == Causality::Input
+        || matches!(
+            effective_initial(variable),
+            Some(Initial::Exact | Initial::Approx)
+        )
+}
+
+/// The model's default value of `variable`, as the modelDescription writes it.
+fn start_value<M: Model>(model: &M, variable: &Variable<M>) -> StartValue {
+    match variable.value {
+        Value::Real { get, .. } => StartValue::Real(get(model)),
+        Value::Integer { get, .. } | Value::Enumeration { get, .. } => {
+            StartValue::Integer(get(model))
+        }
+        Value::Boolean { get, .. } => StartValue::Boolean(get(model)),
+    }
+}
+
+enum StartValue {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+impl std::fmt::Display for StartValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StartValue::Real(v) => write!(f, "{v:?}"),
+            StartValue::Integer(v) => write!(f, "{v}"),
+            StartValue::Boolean(v) => write!(f, "{v}"),
+        }
+    }
+}
+
+/// FNV-1a, 128 bit.
+fn fnv1a128(bytes: &[u8]) -> u128 {
+    let mut hash: u128 = 0x6c62_272e_07bb_0142_62b8_2175_6295_c58d;
+    for &b in bytes {
+        hash ^= u128::from(b);
+        hash = hash.wrapping_mul(0x0000_0000_0100_0000_0000_0000_0000_013b);
+    }
+    hash
+}
+
+/// A canonical text of everything the interface consists of (identifier, version, variables with
+/// their types, units, bounds, start values and dependencies, types, units, experiment).
+fn fingerprint<M: Model>() -> String {
+    use std::fmt::Write;
+    let d = M::declaration();
+    let model = M::new();
+    let mut text = format!(
+        "fmi2|{}|{}|{}\n",
+        d.model_identifier, d.model_name, d.version
+    );
+    for v in d.variables {
+        let _ = write!(
+            text,
+            "{}|{}|{:?}|{:?}|{:?}|{:?}|",
+            v.name,
+            v.value_reference,
+            v.value.base_type(),
+            v.causality,
+            v.variability,
+            effective_initial(v)
+        );
+        match v.value {
+            Value::Real { unit, min, max, .. } => {
+                let _ = write!(text, "{unit:?}|{min:?}|{max:?}|");
+            }
+            Value::Integer { min, max, .. } => {
+                let _ = write!(text, "{min:?}|{max:?}|");
+            }
+            Value::Enumeration { type_name, .. } => {
+                let _ = write!(text, "{type_name}|");
+            }
+            Value::Boolean { .. } => {}
+        }
+        if has_start(v) {
+            let _ = write!(text, "{}", start_value(&model, v));
+        }
+        let _ = writeln!(text, "|{}", v.depends_on.join(","));
+    }
+    for e in d.enumerations {
+        let _ = writeln!(text, "enum|{}|{:?}", e.name, e.items);
+    }
+    for u in d.units {
+        let _ = writeln!(text, "unit|{}|{:?}|{}", u.name, u.base, u.factor);
+    }
+    let x = &d.default_experiment;
+    let _ = writeln!(
+        text,
+        "exp|{}|{}|{}|{:?}",
+        x.start_time, x.stop_time, x.step_size, x.tolerance
+    );
+    text
+}
+
+/// The FMU's GUID: a hash of its interface, formatted as a UUID. Deterministic, and new exactly
+/// when the interface (anything in the modelDescription.xml) changes.
+pub fn guid<M: Model>() -> String {
+    let h = fnv1a128(fingerprint::<M>().as_bytes());
+    let hex = format!("{h:032x}");
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &hex[0..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..32]
+    )
+}
+
+/// The 1-based index of each variable, by name.
+fn index_of<M>(d: &FmuDeclaration<M>, name: &str) -> Option<u32> {
+    d.variables
+        .iter()
+        .position(|v| v.name == name)
+        .map(|i| i as u32 + 1)
+}
+
+fn variable_kind<M: Model>(model: &M, v: &Variable<M>) -> md::VariableKind {
+    let start = has_start(v).then(|| start_value(model, v));
+    match v.value {
+        Value::Real { unit, min, max, .. } => md::VariableKind::Real {
+            declared_type: None,
+            quantity: None,
+            unit: unit.map(str::to_string),
+            display_unit: None,
+            min,
+            max,
+            nominal: None,
+            start: match start {
+                Some(StartValue::Real(x)) => Some(x),
+                _ => None,
+            },
+            derivative: None,
+        },
+        Value::Integer { min, max, .. } => md::VariableKind::Integer {
+            declared_type: None,
+            quantity: None,
+            min,
+            max,
+            start: match start {
+                Some(StartValue::Integer(x)) => Some(x),
+                _ => None,
+            },
+        },
+        Value::Boolean { .. } => md::VariableKind::Boolean {
+            declared_type: None,
+            start: match start {
+                Some(StartValue::Boolean(x)) => Some(x),
+                _ => None,
+            },
+        },
+        Value::Enumeration { type_name, .. } => md::VariableKind::Enumeration {
+            declared_type: type_name.to_string(),
+            quantity: None,
+            min: None,
+            max: None,
+            start: match start {
+                Some(StartValue::Integer(x)) => Some(x),
+                _ => None,
+            },
+        },
+    }
+}
+
+/// The model description of `M`. Fails only on a declaration bug (a dependency naming no
+/// variable), which the FMUs' declaration tests catch.
+pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
+    let d = M::declaration();
+    let model = M::new();
+    let opt = |s: &str| (!s.is_empty()).then(|| s.to_string());
+
+    let model_variables = d
+        .variables
+        .iter()
+        .map(|v| md::ScalarVariable {
+            name: v.name.to_string(),
+            value_reference: v.value_reference,
+            description: opt(v.description),
+            causality: v.causality,
+            variability: v.variability,
+            initial: v.initial,
+            can_handle_multiple_set_per_time_instant: None,
+            kind: variable_kind(&model, v),
+        })
+        .collect();
+
+    let mut outputs = Vec::new();
+    let mut initial_unknowns = Vec::new();
+    for (i, v) in d.variables.iter().enumerate() {
+        let index = i as u32 + 1;
+        if v.causality == Causality::Output {
+            let mut dependencies = Vec::with_capacity(v.depends_on.len());
+            for name in v.depends_on {
+                dependencies.push(index_of(d, name).ok_or_else(|| {
+                    format!(
+                        "output {} depends on \"{name}\", which is not a variable",
+                        v.name
+                    )
+                })?);
+            }
+            dependencies.sort_unstable();
+            outputs.push(md::Unknown {
+                index,
+                dependencies: Some(dependencies),
+                dependencies_kind: None,
+            });
+        }
+        let calculated = matches!(
+            effective_initial(v),
+            Some(Initial::Approx | Initial::Calculated)
+        );
+        if (v.causality == Causality::Output && calculated)
+            || v.causality == Causality::CalculatedParameter
+        {
+            // No dependencies attribute: depends on all knowns (a conservative, true statement).
+            initial_unknowns.push(md::Unknown {
+                index,
+                dependencies: None,
+                dependencies_kind: None,
+            });
+        }
+    }
+
+    let x = &d.default_experiment;
+    Ok(md::ModelDescription {
+        fmi_version: "2.0".to_string(),
+        model_name: d.model_name.to_string(),
+        guid: guid::<M>(),
+        description: opt(d.description),
+        author: opt(d.author),
+        version: opt(d.version),
+        copyright: None,
+        license: opt(d.license),
+        generation_tool: Some(GENERATION_TOOL.to_string()),
+        generation_date_and_time: None,
+        variable_naming_convention: Some("structured".to_string()),
+        number_of_event_indicators: None,
+        co_simulation: Some(md::CoSimulation {
+            model_identifier: d.model_identifier.to_string(),
+            needs_execution_tool: false,
+            can_handle_variable_communication_step_size: true,
+            can_interpolate_inputs: false,
+            max_output_derivative_order: 0,
+            can_run_asynchronuously: false,
+            can_be_instantiated_only_once_per_process: false,
+            // The FMU allocates with Rust's allocator, never through the host's callbacks.
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+            source_files: Vec::new(),
+        }),
+        has_model_exchange: false,
+        unit_definitions: d
+            .units
+            .iter()
+            .map(|u| md::Unit {
+                name: u.name.to_string(),
+                base_unit: Some(md::BaseUnit {
+                    kg: u.base[0],
+                    m: u.base[1],
+                    s: u.base[2],
+                    a: u.base[3],
+                    k: u.base[4],
+                    mol: u.base[5],
+                    cd: u.base[6],
+                    rad: u.base[7],
+                    factor: u.factor,
+                    offset: 0.0,
+                }),
+                display_units: Vec::new(),
+            })
+            .collect(),
+        type_definitions: d
+            .enumerations
+            .iter()
+            .map(|e| md::SimpleType {
+                name: e.name.to_string(),
+                description: opt(e.description),
+                kind: md::SimpleTypeKind::Enumeration {
+                    quantity: None,
+                    items: e
+                        .items
+                        .iter()
+                        .map(|(name, value, description)| md::EnumerationItem {
+                            name: name.to_string(),
+                            value: *value,
+                            description: opt(description),
+                        })
+                        .collect(),
+                },
+            })
+            .collect(),
+        log_categories: CATEGORIES
+            .iter()
+            .map(|c| md::LogCategory {
+                name: c.name().to_string(),
+                description: Some(c.description().to_string()),
+            })
+            .collect(),
+        default_experiment: Some(md::DefaultExperiment {
+            start_time: Some(x.start_time),
+            stop_time: Some(x.stop_time),
+            tolerance: x.tolerance,
+            step_size: Some(x.step_size),
+        }),
+        model_variables,
+        model_structure: md::ModelStructure {
+            outputs,
+            derivatives: Vec::new(),
+            initial_unknowns,
+        },
+    })
+}
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn variability_name(v: Variability) -> &'static str {
+    match v {
+        Variability::Constant => "constant",
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+/// `documentation/index.html`: the model's own fragment (equations, notes), then tables of the
+/// variables generated from the same declaration as the XML.
+pub fn documentation_html<M: Model>() -> String {
+    use std::fmt::Write;
+    let d = M::declaration();
+    let model = M::new();
+    let mut html = String::new();
+    let _ = write!(
+        html,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{name}</title>\n\
+         <style>body{{font-family:sans-serif;max-width:60em;margin:2em auto;line-height:1.4}}\
+         table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:2px 6px;text-align:left}}\
+         pre{{background:#f4f4f4;padding:0.6em}}</style>\n</head>\n<body>\n\
+         <h1>{name}</h1>\n<p>{description}</p>\n\
+         <p>FMI 2.0 Co-Simulation FMU, model identifier <code>{id}</code>, version {version}, \
+         GUID <code>{guid}</code>. Generated by {tool} from the model's variable declaration.</p>\n",
+        name = escape(d.model_name),
+        description = escape(d.description),
+        id = escape(d.model_identifier),
+        version = escape(d.version),
+        guid = guid::<M>(),
+        tool = GENERATION_TOOL,
+    );
+    html.push_str(d.documentation_html);
+    let sections: [(&str, &[Causality]); 3] = [
+        (
+            "Parameters",
+            &[Causality::Parameter, Causality::CalculatedParameter],
+        ),
+        ("Inputs", &[Causality::Input]),
+        ("Outputs", &[Causality::Output]),
+    ];
+    for (title, causalities) in sections {
+        let _ = write!(
+            html,
+            "\n<h2>{title}</h2>\n<table>\n<tr><th>name</th><th>value reference</th><th>type</th>\
+             <th>variability</th><th>unit</th><th>start</th><th>description</th></tr>\n"
+        );
+        for v in d
+            .variables
+            .iter()
+            .filter(|v| causalities.contains(&v.causality))
+        {
+            let unit = match v.value {
+                Value::Real { unit, .. } => unit.unwrap_or(""),
+                _ => "",
+            };
+            let start = if has_start(v) {
+                start_value(&model, v).to_string()
+            } else {
+                String::new()
+            };
+            let _ = writeln!(
+                html,
+                "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                escape(v.name),
+                v.value_reference,
+                v.value.base_type(),
+                variability_name(v.variability),
+                escape(unit),
+                escape(&start),
+                escape(v.description)
+            );
+        }
+        html.push_str("</table>\n");
+    }
+    for e in d.enumerations {
+        let _ = write!(
+            html,
+            "\n<h2>Type {}</h2>\n<p>{}</p>\n<table>\n<tr><th>item</th><th>value</th><th>meaning</th></tr>\n",
+            escape(e.name),
+            escape(e.description)
+        );
+        for (name, value, description) in e.items {
+            let _ = writeln!(
+                html,
+                "<tr><td><code>{}</code></td><td>{value}</td><td>{}</td></tr>",
+                escape(name),
+                escape(description)
+            );
+        }
+        html.push_str("</table>\n");
+    }
+    let x = &d.default_experiment;
+    let _ = write!(
+        html,
+        "\n<h2>Default experiment</h2>\n<p>{} s to {} s, communication step {} s.</p>\n\
+         <h2>Capabilities</h2>\n<ul><li>variable communication step sizes</li>\
+         <li>get/set and serialize/deserialize FMU state</li>\
+         <li>no directional derivatives, no input interpolation, no output derivatives</li></ul>\n\
+         </body>\n</html>\n",
+        x.start_time, x.stop_time, x.step_size
+    );
+    html
+}

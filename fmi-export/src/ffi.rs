@@ -1,0 +1,753 @@
+//! The FMI 2.0 C ABI, generic over the model. [`crate::export_fmi2!`] instantiates each function
+//! for one model type and exports it under its standard name.
+//!
+//! Every function that takes an instance goes through [`guard`], the one place that
+//! 1. checks the instance pointer (NULL, or not one of ours: `fmi2Error`),
+//! 2. checks the call against the state machine's table ([`Call::allowed_states`]),
+//! 3. catches panics (a panic never crosses the C ABI: it becomes `fmi2Fatal`),
+//! 4. turns an error into its status, a message through the host's logger and the standard's
+//!    state transition (`fmi2Error` -> state `error`, `fmi2Fatal` -> `fatal`).
+//!
+//! Pointer arguments are turned into slices by [`slice_in`]/[`slice_out`], which reject NULL
+//! when elements are expected. This is the only module (with the logger call in
+//! [`crate::logging`]) that contains `unsafe`.
+
+use std::ffi::{CStr, CString, c_char};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::ptr;
+
+use fmi2_abi::*;
+
+use crate::describe;
+use crate::instance::{CallError, CallResult, Instance};
+use crate::logging::{Category, Logger};
+use crate::model::Model;
+use crate::snapshot::Snapshot;
+use crate::state_machine::{Call, MachineState};
+
+/// Marks a live instance of ours; a pointer whose target lacks it is refused.
+const HANDLE_TAG: u64 = 0x4649_5343_4531_3530;
+
+/// What an `fmi2Component` points to.
+struct Handle<M: Model> {
+    tag: u64,
+    guid: String,
+    instance: Instance<M>,
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic payload".to_string())
+}
+
+/// The handle behind `c`, if `c` is one of ours.
+///
+/// # Safety
+/// `c` must be NULL or a pointer returned by our `fmi2Instantiate` and not yet freed.
+unsafe fn handle_of<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Handle<M>> {
+    if c.is_null() {
+        return None;
+    }
+    // SAFETY: per this function's contract `c` came from `Box::into_raw(Box<Handle<M>>)`; the tag
+    // check catches a pointer of another FMU type or a freed one whose memory was reused.
+    let handle = unsafe { &mut *(c as *mut Handle<M>) };
+    (handle.tag == HANDLE_TAG).then_some(handle)
+}
+
+/// The one guard every instance function goes through (see the module docs).
+fn guard<M: Model>(
+    c: fmi2Component,
+    call: Call,
+    body: impl FnOnce(&mut Handle<M>) -> CallResult,
+) -> fmi2Status {
+    // SAFETY: the host passes what fmi2Instantiate returned (the FMI contract); NULL is handled.
+    let Some(handle) = (unsafe { handle_of::<M>(c) }) else {
+        return fmi2Status::Error;
+    };
+    let state = handle.instance.state;
+    if state == MachineState::Fatal {
+        return fmi2Status::Fatal;
+    }
+    if !call.allowed_states().contains(state) {
+        let allowed = call.allowed_states().names();
+        let allowed = if allowed.is_empty() {
+            "no state of a synchronous FMU".into()
+        } else {
+            allowed
+        };
+        let message = format!(
+            "{}: not allowed in state {state} (allowed in: {allowed})",
+            call.name()
+        );
+        handle
+            .instance
+            .logger
+            .log(fmi2Status::Error, Category::StatusError, &message);
+        handle.instance.state = MachineState::Error;
+        return fmi2Status::Error;
+    }
+    let outcome = catch_unwind(AssertUnwindSafe(|| body(handle)));
+    // SAFETY: as above; the closure's borrow has ended.
+    let Some(handle) = (unsafe { handle_of::<M>(c) }) else {
+        return fmi2Status::Fatal;
+    };
+    let instance = &mut handle.instance;
+    match outcome {
+        Ok(Ok(())) => {
+            if instance.logger.is_enabled(Category::All) {
+                instance.logger.log(
+                    fmi2Status::OK,
+                    Category::All,
+                    &format!("{} -> fmi2OK", call.name()),
+                );
+            }
+            fmi2Status::OK
+        }
+        Ok(Err(CallError { status, message })) => {
+            let message = format!("{}: {message}", call.name());
+            instance
+                .logger
+                .log(status, Category::for_status(status), &message);
+            match status {
+                fmi2Status::Error => instance.state = MachineState::Error,
+                fmi2Status::Fatal => instance.state = MachineState::Fatal,
+                _ => {}
+            }
+            status
+        }
+        Err(payload) => {
+            instance.state = MachineState::Fatal;
+            let message = format!(
+                "{}: internal error (panic): {}",
+                call.name(),
+                panic_message(&*payload)
+            );
+            instance
+                .logger
+                .log(fmi2Status::Fatal, Category::StatusFatal, &message);
+            fmi2Status::Fatal
+        }
+    }
+}
+
+/// `n` elements at `ptr` as a slice; NULL is an error unless `n` is 0.
+///
+/// # Safety
+/// If non-NULL, `ptr` must point to `n` initialized elements valid for the call.
+unsafe fn slice_in<'a, T>(ptr: *const T, n: usize, what: &str) -> CallResult<&'a [T]> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if ptr.is_null() {
+        return Err(CallError::error(format!(
+            "{what} is NULL but {n} elements were announced"
+        )));
+    }
+    // SAFETY: non-NULL, and the caller promises n readable elements.
+    Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+}
+
+/// `n` writable elements at `ptr`; NULL is an error unless `n` is 0.
+///
+/// # Safety
+/// If non-NULL, `ptr` must point to `n` writable elements valid for the call.
+unsafe fn slice_out<'a, T>(ptr: *mut T, n: usize, what: &str) -> CallResult<&'a mut [T]> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if ptr.is_null() {
+        return Err(CallError::error(format!(
+            "{what} is NULL but {n} elements were announced"
+        )));
+    }
+    // SAFETY: non-NULL, and the caller promises n writable elements.
+    Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+}
+
+/// A non-NULL out-pointer as a reference.
+///
+/// # Safety
+/// If non-NULL, `ptr` must be valid for writes for the call.
+unsafe fn out_ref<'a, T>(ptr: *mut T, what: &str) -> CallResult<&'a mut T> {
+    // SAFETY: the caller promises validity when non-NULL.
+    unsafe { ptr.as_mut() }.ok_or_else(|| CallError::error(format!("{what} is NULL")))
+}
+
+/// A C string argument.
+///
+/// # Safety
+/// If non-NULL, `ptr` must be a NUL-terminated string valid for the call.
+unsafe fn c_str<'a>(ptr: *const c_char) -> Option<&'a str> {
+    if ptr.is_null() {
+        return None;
+    }
+    // SAFETY: non-NULL and NUL-terminated per the caller's promise.
+    unsafe { CStr::from_ptr(ptr) }.to_str().ok()
+}
+
+// ---- functions without an instance -----------------------------------------------------------
+
+pub fn get_types_platform() -> *const c_char {
+    FMI2_TYPES_PLATFORM.as_ptr()
+}
+
+pub fn get_version() -> *const c_char {
+    FMI2_VERSION.as_ptr()
+}
+
+/// `fmi2Instantiate`: NULL (with a logged reason when a logger exists) on a NULL callback struct
+/// or instance name, on Model Exchange, or on a GUID that is not this FMU's.
+///
+/// # Safety
+/// Pointer arguments must be NULL or valid per the FMI 2.0 standard for the duration of the call.
+pub unsafe fn instantiate<M: Model>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    _resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let outcome = catch_unwind(|| {
+        // SAFETY: NULL or the host's callback struct, valid during this call; we copy it.
+        let callbacks = unsafe { functions.as_ref() }.copied()?;
+        // SAFETY: NULL or a NUL-terminated string valid during this call.
+        let name = unsafe { c_str(instance_name) };
+        let logger = Logger::new(
+            callbacks,
+            CString::new(name.unwrap_or("")).unwrap_or_default(),
+            logging_on != fmi2False,
+        );
+        let refuse = |message: String| {
+            logger.log(
+                fmi2Status::Error,
+                Category::StatusError,
+                &format!("fmi2Instantiate: {message}"),
+            );
+        };
+        if name.is_none_or(str::is_empty) {
+            refuse("instanceName is NULL, empty or not UTF-8".to_string());
+            return None;
+        }
+        let identifier = M::declaration().model_identifier;
+        if fmu_type != fmi2Type::CoSimulation {
+            refuse(format!(
+                "{identifier} is a Co-Simulation FMU; fmuType {} (Model Exchange) is not supported",
+                fmu_type.0
+            ));
+            return None;
+        }
+        let expected = describe::guid::<M>();
+        // SAFETY: NULL or a NUL-terminated string valid during this call.
+        match unsafe { c_str(guid) } {
+            Some(g) if g == expected => {}
+            other => {
+                refuse(format!(
+                    "GUID {} does not match this FMU's GUID {expected}: the modelDescription.xml \
+                     and the binary are from different builds",
+                    other.unwrap_or("(NULL)")
+                ));
+                return None;
+            }
+        }
+        let handle = Box::new(Handle {
+            tag: HANDLE_TAG,
+            guid: expected,
+            instance: Instance::<M>::new(logger),
+        });
+        Some(Box::into_raw(handle) as fmi2Component)
+    });
+    outcome.ok().flatten().unwrap_or(ptr::null_mut())
+}
+
+/// `fmi2FreeInstance`: allowed in every state, `fatal` included (freeing memory is always safe
+/// for this FMU); frees the FMU states the host did not free.
+///
+/// # Safety
+/// `c` must be NULL or an instance of this FMU not yet freed.
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    let _ = catch_unwind(|| {
+        // SAFETY: NULL or our live instance, per this function's contract.
+        if let Some(handle) = unsafe { handle_of::<M>(c) } {
+            for &address in &handle.instance.fmu_states {
+                // SAFETY: every registered address came from Box::into_raw(Box<Snapshot<M>>) and
+                // is removed from the list when freed, so each is freed exactly once.
+                drop(unsafe { Box::from_raw(address as *mut Snapshot<M>) });
+            }
+            handle.tag = 0;
+            // SAFETY: c came from Box::into_raw in instantiate; the tag is cleared first so a
+            // dangling use is refused while the allocator has not reused the memory.
+            drop(unsafe { Box::from_raw(c as *mut Handle<M>) });
+        }
+    });
+}
+
+// ---- instance functions ----------------------------------------------------------------------
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    n_categories: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    guard::<M>(c, Call::SetDebugLogging, |h| {
+        // SAFETY: the host promises n_categories strings.
+        let names = unsafe { slice_in(categories, n_categories, "categories") }?;
+        let mut chosen = Vec::with_capacity(names.len());
+        for &name in names {
+            // SAFETY: each element is a NUL-terminated string or NULL.
+            let name =
+                unsafe { c_str(name) }.ok_or_else(|| CallError::error("a category is NULL"))?;
+            let category = Category::from_name(name).ok_or_else(|| {
+                let known: Vec<&str> = crate::logging::CATEGORIES
+                    .iter()
+                    .map(|c| c.name())
+                    .collect();
+                CallError::error(format!(
+                    "unknown log category \"{name}\"; this FMU has {}",
+                    known.join(", ")
+                ))
+            })?;
+            chosen.push(category);
+        }
+        h.instance
+            .logger
+            .set_categories(logging_on != fmi2False, &chosen);
+        Ok(())
+    })
+}
+
+pub fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    _tolerance_defined: fmi2Boolean,
+    _tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    guard::<M>(c, Call::SetupExperiment, |h| {
+        let stop = (stop_time_defined != fmi2False).then_some(stop_time);
+        h.instance.setup_experiment(start_time, stop)
+    })
+}
+
+pub fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    guard::<M>(c, Call::EnterInitializationMode, |h| {
+        h.instance.enter_initialization_mode()
+    })
+}
+
+pub fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    guard::<M>(c, Call::ExitInitializationMode, |h| {
+        h.instance.exit_initialization_mode()
+    })
+}
+
+pub fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    guard::<M>(c, Call::Terminate, |h| h.instance.terminate())
+}
+
+pub fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    guard::<M>(c, Call::Reset, |h| h.instance.reset())
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    guard::<M>(c, Call::GetReal, |h| {
+        // SAFETY: the host promises nvr elements behind each pointer.
+        let (vrs, out) = unsafe { (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?) };
+        h.instance.get_real(vrs, out)
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn get_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    guard::<M>(c, Call::GetInteger, |h| {
+        // SAFETY: the host promises nvr elements behind each pointer.
+        let (vrs, out) = unsafe { (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?) };
+        h.instance.get_integer(vrs, out)
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn get_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    guard::<M>(c, Call::GetBoolean, |h| {
+        // SAFETY: the host promises nvr elements behind each pointer.
+        let (vrs, out) = unsafe { (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?) };
+        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            let mut b = [false];
+            h.instance.get_boolean(std::slice::from_ref(vr), &mut b)?;
+            *slot = if b[0] { fmi2True } else { fmi2False };
+        }
+        Ok(())
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn get_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    guard::<M>(c, Call::GetString, |h| {
+        // SAFETY: the host promises nvr elements behind each pointer.
+        let (vrs, _out) = unsafe { (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?) };
+        match vrs.first() {
+            Some(&vr) => Err(h.instance.string_variable(vr)),
+            None => Ok(()),
+        }
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    guard::<M>(c, Call::SetReal, |h| {
+        // SAFETY: the host promises nvr elements behind each pointer.
+        let (vrs, values) = unsafe { (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?) };
+        h.instance.set_real(vrs, values)
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    guard::<M>(c, Call::SetInteger, |h| {
+        // SAFETY: the host promises nvr elements behind each pointer.
+        let (vrs, values) = unsafe { (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?) };
+        h.instance.set_integer(vrs, values)
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn set_boolean<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
+    guard::<M>(c, Call::SetBoolean, |h| {
+        // SAFETY: the host promises nvr elements behind each pointer.
+        let (vrs, values) = unsafe { (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?) };
+        let values: Vec<bool> = values.iter().map(|&b| b != fmi2False).collect();
+        h.instance.set_boolean(vrs, &values)
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn set_string<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
+    guard::<M>(c, Call::SetString, |h| {
+        // SAFETY: the host promises nvr elements behind each pointer.
+        let (vrs, _values) = unsafe { (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?) };
+        match vrs.first() {
+            Some(&vr) => Err(h.instance.string_variable(vr)),
+            None => Ok(()),
+        }
+    })
+}
+
+// ---- FMU state ------------------------------------------------------------------------------
+
+/// The snapshot behind an FMU-state pointer, if this instance handed it out.
+fn registered<'a, M: Model>(h: &Handle<M>, state: fmi2FMUstate) -> CallResult<&'a mut Snapshot<M>> {
+    let address = state as usize;
+    if state.is_null() || !h.instance.fmu_states.contains(&address) {
+        return Err(CallError::error(format!(
+            "FMU state {state:p} was not created by this instance, or was freed"
+        )));
+    }
+    // SAFETY: registered addresses come from Box::into_raw(Box<Snapshot<M>>) and are removed
+    // from the list when freed, so the pointer is live and of this type.
+    Ok(unsafe { &mut *(state as *mut Snapshot<M>) })
+}
+
+/// Stores `snapshot` into `*slot`: a new state when `*slot` is NULL, else overwriting the
+/// registered state there (the standard lets the host reuse a state).
+fn store<M: Model>(
+    h: &mut Handle<M>,
+    slot: &mut fmi2FMUstate,
+    snapshot: Snapshot<M>,
+) -> CallResult {
+    if slot.is_null() {
+        let address = Box::into_raw(Box::new(snapshot));
+        h.instance.fmu_states.push(address as usize);
+        *slot = address as fmi2FMUstate;
+    } else {
+        *registered(h, *slot)? = snapshot;
+    }
+    Ok(())
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    guard::<M>(c, Call::GetFmuState, |h| {
+        // SAFETY: NULL or a writable fmi2FMUstate slot.
+        let slot = unsafe { out_ref(state, "FMUstate") }?;
+        let snapshot = h.instance.snapshot();
+        store(h, slot, snapshot)
+    })
+}
+
+pub fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    guard::<M>(c, Call::SetFmuState, |h| {
+        let snapshot = registered(h, state)?.clone();
+        h.instance.restore(&snapshot);
+        Ok(())
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    guard::<M>(c, Call::FreeFmuState, |h| {
+        // SAFETY: NULL or a writable fmi2FMUstate slot.
+        let slot = unsafe { out_ref(state, "FMUstate") }?;
+        if slot.is_null() {
+            return Ok(());
+        }
+        registered(h, *slot)?;
+        let address = *slot as usize;
+        h.instance.fmu_states.retain(|&a| a != address);
+        // SAFETY: registered (checked above) and just unregistered: freed exactly once.
+        drop(unsafe { Box::from_raw(address as *mut Snapshot<M>) });
+        *slot = ptr::null_mut();
+        Ok(())
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    guard::<M>(c, Call::SerializedFmuStateSize, |h| {
+        // SAFETY: NULL or a writable size_t.
+        let size = unsafe { out_ref(size, "size") }?;
+        *size = registered(h, state)?.serialize(&h.guid).len();
+        Ok(())
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    serialized: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    guard::<M>(c, Call::SerializeFmuState, |h| {
+        let bytes = registered(h, state)?.serialize(&h.guid);
+        if bytes.len() != size {
+            return Err(CallError::error(format!(
+                "the buffer has {size} bytes; the state needs exactly {} (fmi2SerializedFMUstateSize)",
+                bytes.len()
+            )));
+        }
+        // SAFETY: the host promises `size` writable bytes.
+        let out = unsafe { slice_out(serialized, size, "serializedState") }?;
+        for (o, b) in out.iter_mut().zip(&bytes) {
+            *o = *b as fmi2Byte;
+        }
+        Ok(())
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    serialized: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    guard::<M>(c, Call::DeSerializeFmuState, |h| {
+        // SAFETY: the host promises `size` readable bytes, and a writable state slot.
+        let (bytes, slot) = unsafe {
+            (
+                slice_in(serialized as *const u8, size, "serializedState")?,
+                out_ref(state, "FMUstate")?,
+            )
+        };
+        let snapshot = Snapshot::<M>::deserialize(bytes, &h.guid).map_err(CallError::error)?;
+        store(h, slot, snapshot)
+    })
+}
+
+// ---- optional functions this export layer does not provide ------------------------------------
+
+pub fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
+    guard::<M>(c, Call::GetDirectionalDerivative, |_| {
+        Err(CallError::error(
+            "not provided (providesDirectionalDerivative=\"false\" in the modelDescription)",
+        ))
+    })
+}
+
+pub fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
+    guard::<M>(c, Call::SetRealInputDerivatives, |_| {
+        Err(CallError::error(
+            "not supported (canInterpolateInputs=\"false\"): inputs are held over each step",
+        ))
+    })
+}
+
+pub fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
+    guard::<M>(c, Call::GetRealOutputDerivatives, |_| {
+        Err(CallError::error(
+            "not supported (maxOutputDerivativeOrder=\"0\")",
+        ))
+    })
+}
+
+// ---- stepping and status ----------------------------------------------------------------------
+
+pub fn do_step<M: Model>(
+    c: fmi2Component,
+    current_communication_point: fmi2Real,
+    communication_step_size: fmi2Real,
+    _no_set_fmu_state_prior_to_current_point: fmi2Boolean,
+) -> fmi2Status {
+    guard::<M>(c, Call::DoStep, |h| {
+        h.instance
+            .do_step(current_communication_point, communication_step_size)
+    })
+}
+
+pub fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
+    // The table allows it in no state: a synchronous FMU never has a step in progress.
+    guard::<M>(c, Call::CancelStep, |_| Ok(()))
+}
+
+const NO_PENDING: &str = "fmi2DoStep is synchronous and never returns fmi2Pending";
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn get_status<M: Model>(
+    c: fmi2Component,
+    _kind: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
+    guard::<M>(c, Call::GetStatus, |_| {
+        // SAFETY: NULL or a writable fmi2Status.
+        unsafe { out_ref(value, "value") }?;
+        Err(CallError::discard(NO_PENDING))
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn get_real_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    guard::<M>(c, Call::GetRealStatus, |h| {
+        // SAFETY: NULL or a writable fmi2Real.
+        let value = unsafe { out_ref(value, "value") }?;
+        if kind != fmi2StatusKind::LastSuccessfulTime {
+            return Err(CallError::discard(format!(
+                "status kind {} has no Real value (only fmi2LastSuccessfulTime)",
+                kind.0
+            )));
+        }
+        *value = h.instance.time();
+        Ok(())
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn get_integer_status<M: Model>(
+    c: fmi2Component,
+    _kind: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    guard::<M>(c, Call::GetIntegerStatus, |_| {
+        // SAFETY: NULL or a writable fmi2Integer.
+        unsafe { out_ref(value, "value") }?;
+        Err(CallError::discard("FMI 2.0 defines no Integer status"))
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn get_boolean_status<M: Model>(
+    c: fmi2Component,
+    kind: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    guard::<M>(c, Call::GetBooleanStatus, |_| {
+        // SAFETY: NULL or a writable fmi2Boolean.
+        let value = unsafe { out_ref(value, "value") }?;
+        if kind != fmi2StatusKind::Terminated {
+            return Err(CallError::discard(format!(
+                "status kind {} has no Boolean value (only fmi2Terminated)",
+                kind.0
+            )));
+        }
+        // The model never asks to end the simulation early.
+        *value = fmi2False;
+        Ok(())
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer contract.
+pub unsafe fn get_string_status<M: Model>(
+    c: fmi2Component,
+    _kind: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
+    guard::<M>(c, Call::GetStringStatus, |_| {
+        // SAFETY: NULL or a writable fmi2String.
+        unsafe { out_ref(value, "value") }?;
+        Err(CallError::discard(NO_PENDING))
+    })
+}

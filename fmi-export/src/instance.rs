@@ -1,0 +1,529 @@
+//! One FMU instance in safe Rust: the model, the simulation time, the state machine's state and
+//! the logger. Every FMI call is a method here taking Rust slices; [`crate::ffi`] only converts
+//! pointers to slices and calls these through the guard.
+//!
+//! Failing calls return a [`CallError`] and leave the model's data as it was: setters check every
+//! value reference and value of a batch before writing any; `do_step` relies on the model's
+//! promise to stay unchanged on error; a rejected tunable-parameter change is rolled back.
+
+use fmi2_abi::fmi2Status;
+
+use crate::declaration::{Causality, FmuDeclaration, Initial, Value, Variability, Variable};
+use crate::logging::{Category, Logger};
+use crate::model::Model;
+use crate::snapshot::Snapshot;
+use crate::state_machine::MachineState;
+
+/// Why a call failed: the status to return and the message to log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CallError {
+    pub status: fmi2Status,
+    pub message: String,
+}
+
+impl CallError {
+    pub fn error(message: impl Into<String>) -> Self {
+        Self {
+            status: fmi2Status::Error,
+            message: message.into(),
+        }
+    }
+    pub fn discard(message: impl Into<String>) -> Self {
+        Self {
+            status: fmi2Status::Discard,
+            message: message.into(),
+        }
+    }
+}
+
+pub type CallResult<T = ()> = Result<T, CallError>;
+
+/// The default `initial` of a causality/variability pair (FMI 2.0.4, section 2.2.7).
+pub fn effective_initial<M>(variable: &Variable<M>) -> Option<Initial> {
+    variable
+        .initial
+        .or(match (variable.causality, variable.variability) {
+            (_, Variability::Constant) => Some(Initial::Exact),
+            (Causality::Parameter, _) => Some(Initial::Exact),
+            (Causality::CalculatedParameter, _) => Some(Initial::Calculated),
+            (Causality::Output | Causality::Local, _) => Some(Initial::Calculated),
+            (Causality::Input | Causality::Independent, _) => None,
+        })
+}
+
+/// Value reference -> index into the declaration's variables, one dense table per base type.
+/// Built once at instantiation: lookups in the hot loop are an index, not a search.
+struct ValueReferenceIndex {
+    real: Vec<Option<u32>>,
+    integer: Vec<Option<u32>>,
+    boolean: Vec<Option<u32>>,
+}
+
+/// Dense tables are only built for value references up to this bound; a declaration with larger
+/// ones is rejected by the declaration tests (our FMUs number their variables from 0).
+const MAX_DENSE_VALUE_REFERENCE: u32 = 1 << 16;
+
+impl ValueReferenceIndex {
+    fn build<M>(variables: &[Variable<M>]) -> Self {
+        let mut index = Self {
+            real: Vec::new(),
+            integer: Vec::new(),
+            boolean: Vec::new(),
+        };
+        for (i, v) in variables.iter().enumerate() {
+            if v.value_reference >= MAX_DENSE_VALUE_REFERENCE {
+                continue;
+            }
+            let table = match v.value {
+                Value::Real { .. } => &mut index.real,
+                Value::Integer { .. } | Value::Enumeration { .. } => &mut index.integer,
+                Value::Boolean { .. } => &mut index.boolean,
+            };
+            let vr = v.value_reference as usize;
+            if table.len() <= vr {
+                table.resize(vr + 1, None);
+            }
+            table[vr] = Some(i as u32);
+        }
+        index
+    }
+}
+
+fn lookup(table: &[Option<u32>], vr: u32) -> Option<usize> {
+    table
+        .get(vr as usize)
+        .copied()
+        .flatten()
+        .map(|i| i as usize)
+}
+
+/// Picks a variable's setter for base type `T` out of its [`Value`].
+type SetterOf<M, T> = fn(&Value<M>) -> Option<fn(&mut M, T)>;
+
+/// An instance of model `M`.
+pub struct Instance<M: Model> {
+    pub(crate) logger: Logger,
+    pub(crate) state: MachineState,
+    model: M,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    /// Outputs must be recomputed before the next read (an input or parameter was written, or
+    /// the model stepped).
+    outputs_dirty: bool,
+    index: ValueReferenceIndex,
+    declaration: &'static FmuDeclaration<M>,
+    /// Addresses of the FMU states this instance handed out and has not freed: a pointer the host
+    /// passes back is checked against this list before it is dereferenced.
+    pub(crate) fmu_states: Vec<usize>,
+}
+
+impl<M: Model> Instance<M> {
+    pub fn new(logger: Logger) -> Self {
+        let declaration = M::declaration();
+        Self {
+            logger,
+            state: MachineState::Instantiated,
+            model: M::new(),
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            outputs_dirty: true,
+            index: ValueReferenceIndex::build(declaration.variables),
+            declaration,
+            fmu_states: Vec::new(),
+        }
+    }
+
+    pub fn state(&self) -> MachineState {
+        self.state
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    pub fn log_event(&self, message: &str) {
+        self.logger.log(fmi2Status::OK, Category::Events, message);
+    }
+
+    // ---- life cycle ------------------------------------------------------------------------
+
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> CallResult {
+        if !start.is_finite() {
+            return Err(CallError::error(format!(
+                "startTime must be finite, got {start}"
+            )));
+        }
+        if let Some(stop) = stop
+            && !(stop.is_finite() && stop >= start)
+        {
+            return Err(CallError::error(format!(
+                "stopTime ({stop}) must be finite and not before startTime ({start})"
+            )));
+        }
+        self.start_time = start;
+        self.time = start;
+        self.stop_time = stop;
+        Ok(())
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> CallResult {
+        self.state = MachineState::InitializationMode;
+        Ok(())
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> CallResult {
+        self.model.validate().map_err(CallError::error)?;
+        let mut initialized = self.model.clone();
+        initialized
+            .initialize(self.start_time)
+            .map_err(CallError::error)?;
+        self.model = initialized;
+        self.outputs_dirty = true;
+        self.state = MachineState::StepComplete;
+        self.log_event(&format!("initialized at t = {}", self.start_time));
+        Ok(())
+    }
+
+    pub fn terminate(&mut self) -> CallResult {
+        self.state = MachineState::Terminated;
+        Ok(())
+    }
+
+    /// Back to `instantiated` with every variable at its start value; logger settings and the
+    /// handed-out FMU states survive.
+    pub fn reset(&mut self) -> CallResult {
+        self.model = M::new();
+        self.time = 0.0;
+        self.start_time = 0.0;
+        self.stop_time = None;
+        self.outputs_dirty = true;
+        self.state = MachineState::Instantiated;
+        self.log_event("reset");
+        Ok(())
+    }
+
+    // ---- getters ---------------------------------------------------------------------------
+
+    fn refresh_outputs(&mut self) {
+        if self.outputs_dirty {
+            self.model.compute_outputs();
+            self.outputs_dirty = false;
+        }
+    }
+
+    fn unknown(kind: &str, vr: u32) -> CallError {
+        CallError::error(format!("unknown {kind} value reference {vr}"))
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        self.refresh_outputs();
+        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            let i = lookup(&self.index.real, *vr).ok_or_else(|| Self::unknown("Real", *vr))?;
+            if let Value::Real { get, .. } = self.declaration.variables[i].value {
+                *slot = get(&self.model);
+            }
+        }
+        Ok(())
+    }
+
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
+        self.refresh_outputs();
+        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            let i =
+                lookup(&self.index.integer, *vr).ok_or_else(|| Self::unknown("Integer", *vr))?;
+            match self.declaration.variables[i].value {
+                Value::Integer { get, .. } | Value::Enumeration { get, .. } => {
+                    *slot = get(&self.model)
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> CallResult {
+        self.refresh_outputs();
+        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            let i =
+                lookup(&self.index.boolean, *vr).ok_or_else(|| Self::unknown("Boolean", *vr))?;
+            if let Value::Boolean { get, .. } = self.declaration.variables[i].value {
+                *slot = get(&self.model);
+            }
+        }
+        Ok(())
+    }
+
+    /// Our FMUs declare no String variables: any value reference is unknown.
+    pub fn string_variable(&self, vr: u32) -> CallError {
+        Self::unknown("String", vr)
+    }
+
+    // ---- setters ---------------------------------------------------------------------------
+
+    /// May `variable` be set in the current state? (FMI 2.0.4, section 4.2.4, "fmi2SetXXX").
+    fn check_settable(&self, variable: &Variable<M>) -> CallResult {
+        let reason = match (self.state, variable.causality) {
+            _ if variable.variability == Variability::Constant => Some("it is a constant"),
+            (_, Causality::Independent) => Some("it is the independent variable"),
+            (_, Causality::Input) => None,
+            (MachineState::Instantiated | MachineState::InitializationMode, _) => {
+                match effective_initial(variable) {
+                    Some(Initial::Exact | Initial::Approx) => None,
+                    _ => Some("it is calculated by the FMU"),
+                }
+            }
+            (MachineState::StepComplete, Causality::Parameter)
+                if variable.variability == Variability::Tunable =>
+            {
+                None
+            }
+            (MachineState::StepComplete, Causality::Parameter) => {
+                Some("it is a fixed parameter and initialization has ended")
+            }
+            _ => Some("only inputs and tunable parameters can be set after initialization"),
+        };
+        match reason {
+            None => Ok(()),
+            Some(reason) => Err(CallError::error(format!(
+                "cannot set variable \"{}\" (value reference {}) in state {}: {reason}",
+                variable.name, variable.value_reference, self.state
+            ))),
+        }
+    }
+
+    /// The variable behind a value reference of a setter, checked for settability.
+    fn settable(&self, table: &[Option<u32>], kind: &str, vr: u32) -> CallResult<usize> {
+        let i = lookup(table, vr).ok_or_else(|| Self::unknown(kind, vr))?;
+        let variable = &self.declaration.variables[i];
+        self.check_settable(variable)?;
+        let has_setter = match variable.value {
+            Value::Real { set, .. } => set.is_some(),
+            Value::Integer { set, .. } | Value::Enumeration { set, .. } => set.is_some(),
+            Value::Boolean { set, .. } => set.is_some(),
+        };
+        if !has_setter {
+            return Err(CallError::error(format!(
+                "variable \"{}\" has no setter: a bug of this FMU's declaration",
+                variable.name
+            )));
+        }
+        Ok(i)
+    }
+
+    /// Writes a batch whose every value reference and value has been checked. In `stepComplete`,
+    /// a batch that touches a tunable parameter is validated as a whole and rolled back on
+    /// failure; inputs need no validation, so the hot path (inputs only) copies nothing.
+    fn commit<T: Copy>(
+        &mut self,
+        touches_parameter: bool,
+        table: fn(&ValueReferenceIndex) -> &[Option<u32>],
+        vrs: &[u32],
+        values: &[T],
+        setter: SetterOf<M, T>,
+    ) -> CallResult {
+        let rollback = (touches_parameter && self.state == MachineState::StepComplete)
+            .then(|| self.model.clone());
+        let table = table(&self.index);
+        for (&vr, &value) in vrs.iter().zip(values) {
+            if let Some(set) =
+                lookup(table, vr).and_then(|i| setter(&self.declaration.variables[i].value))
+            {
+                set(&mut self.model, value);
+            }
+        }
+        self.outputs_dirty = true;
+        if let Some(before) = rollback {
+            if let Err(message) = self.model.validate() {
+                self.model = before;
+                return Err(CallError::error(format!(
+                    "rejected parameter change: {message}"
+                )));
+            }
+            self.log_event(&format!("tunable parameter changed at t = {}", self.time));
+        }
+        Ok(())
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        let mut touches_parameter = false;
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let i = self.settable(&self.index.real, "Real", vr)?;
+            let variable = &self.declaration.variables[i];
+            if !value.is_finite() {
+                return Err(CallError::error(format!(
+                    "cannot set \"{}\" to {value}: values must be finite",
+                    variable.name
+                )));
+            }
+            if let Value::Real { min, max, .. } = variable.value {
+                check_range(variable.name, value, min, max)?;
+            }
+            touches_parameter |= variable.causality == Causality::Parameter;
+        }
+        self.commit(
+            touches_parameter,
+            |ix| &ix.real,
+            vrs,
+            values,
+            |v| match v {
+                Value::Real { set, .. } => *set,
+                _ => None,
+            },
+        )
+    }
+
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
+        let mut touches_parameter = false;
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let i = self.settable(&self.index.integer, "Integer", vr)?;
+            let variable = &self.declaration.variables[i];
+            match variable.value {
+                Value::Integer { min, max, .. } => {
+                    check_range(variable.name, value, min.map(f64::from), max.map(f64::from))?
+                }
+                Value::Enumeration { type_name, .. } => {
+                    check_enumeration(self.declaration, variable.name, type_name, value)?
+                }
+                _ => {}
+            }
+            touches_parameter |= variable.causality == Causality::Parameter;
+        }
+        self.commit(
+            touches_parameter,
+            |ix| &ix.integer,
+            vrs,
+            values,
+            |v| match v {
+                Value::Integer { set, .. } | Value::Enumeration { set, .. } => *set,
+                _ => None,
+            },
+        )
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
+        let mut touches_parameter = false;
+        for &vr in vrs {
+            let i = self.settable(&self.index.boolean, "Boolean", vr)?;
+            touches_parameter |= self.declaration.variables[i].causality == Causality::Parameter;
+        }
+        self.commit(
+            touches_parameter,
+            |ix| &ix.boolean,
+            vrs,
+            values,
+            |v| match v {
+                Value::Boolean { set, .. } => *set,
+                _ => None,
+            },
+        )
+    }
+
+    // ---- stepping --------------------------------------------------------------------------
+
+    /// `fmi2DoStep`: `current` must be the instance's time, `step` positive, and the step must
+    /// not pass a defined stop time.
+    pub fn do_step(&mut self, current: f64, step: f64) -> CallResult {
+        if !current.is_finite() || !step.is_finite() {
+            return Err(CallError::error(format!(
+                "currentCommunicationPoint ({current}) and communicationStepSize ({step}) must be finite"
+            )));
+        }
+        if step <= 0.0 {
+            return Err(CallError::error(format!(
+                "communicationStepSize must be positive, got {step}"
+            )));
+        }
+        // Hosts compute communication points as t0 + k h or by accumulating h: both agree with
+        // our time to rounding, never to a fraction of a step.
+        let tolerance = (1e-9 * self.time.abs().max(1.0)).min(1e-3 * step);
+        if (current - self.time).abs() > tolerance {
+            return Err(CallError::error(format!(
+                "currentCommunicationPoint ({current}) is not the FMU's time ({}): \
+                 this FMU does not support rolling back or skipping time",
+                self.time
+            )));
+        }
+        let end = current + step;
+        if let Some(stop) = self.stop_time
+            && end > stop + 1e-9 * stop.abs().max(1.0)
+        {
+            return Err(CallError::error(format!(
+                "step from {current} by {step} ends at {end}, past the stop time {stop}"
+            )));
+        }
+        // Outputs of this communication point (direct feedthrough) are part of the step.
+        self.refresh_outputs();
+        self.model
+            .do_step(current, step)
+            .map_err(|m| CallError::error(format!("step from t = {current} failed: {m}")))?;
+        self.time = end;
+        self.outputs_dirty = true;
+        Ok(())
+    }
+
+    // ---- FMU state -------------------------------------------------------------------------
+
+    pub fn snapshot(&self) -> Snapshot<M> {
+        Snapshot {
+            model: self.model.clone(),
+            time: self.time,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            machine_state: self.state,
+        }
+    }
+
+    pub fn restore(&mut self, snapshot: &Snapshot<M>) {
+        self.model = snapshot.model.clone();
+        self.time = snapshot.time;
+        self.start_time = snapshot.start_time;
+        self.stop_time = snapshot.stop_time;
+        self.state = snapshot.machine_state;
+        self.outputs_dirty = true;
+    }
+}
+
+fn check_range(
+    name: &str,
+    value: impl Into<f64> + Copy,
+    min: Option<f64>,
+    max: Option<f64>,
+) -> CallResult {
+    let v: f64 = value.into();
+    if min.is_some_and(|min| v < min) || max.is_some_and(|max| v > max) {
+        return Err(CallError::error(format!(
+            "cannot set \"{name}\" to {v}: outside its range [{}, {}]",
+            min.map_or("-inf".to_string(), |m| m.to_string()),
+            max.map_or("inf".to_string(), |m| m.to_string()),
+        )));
+    }
+    Ok(())
+}
+
+fn check_enumeration<M>(
+    declaration: &FmuDeclaration<M>,
+    name: &str,
+    type_name: &str,
+    value: i32,
+) -> CallResult {
+    let items = declaration
+        .enumerations
+        .iter()
+        .find(|e| e.name == type_name)
+        .map(|e| e.items)
+        .unwrap_or(&[]);
+    if items.iter().any(|(_, v, _)| *v == value) {
+        return Ok(());
+    }
+    let allowed: Vec<String> = items.iter().map(|(n, v, _)| format!("{v} ({n})")).collect();
+    Err(CallError::error(format!(
+        "cannot set \"{name}\" to {value}: not an item of {type_name}; allowed: {}",
+        allowed.join(", ")
+    )))
+}
