@@ -1,0 +1,166 @@
+//! Packaging of our FMUs into `.fmu` archives.
+//!
+//! Layout of each archive (FMI 2.0, section 2.3):
+//! ```text
+//! modelDescription.xml            generated from the model's declaration
+//! binaries/<platform>/<id>.<ext>  the release cdylib, platform folder from the target
+//! documentation/index.html        generated from the same declaration
+//! resources/...                   the model's resources directory, if it has one
+//! ```
+//! The output is deterministic: entries in a fixed order with a fixed timestamp, so the same
+//! sources give byte-identical archives (and the GUID changes only with the interface).
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use fmi_export::Model;
+use fmu_controller::FiscFmu;
+use fmu_plant::Ce150Fmu;
+
+use crate::run::{cargo, workspace_root};
+
+/// One FMU of ours: its model type (through functions) and where its pieces are.
+struct FmuSpec {
+    identifier: &'static str,
+    /// Cargo package of the cdylib.
+    package: &'static str,
+    /// Library base name of the cdylib (`lib<name>.so`).
+    library: &'static str,
+    /// Resources shipped in `resources/`, relative to the workspace root.
+    resources_dir: Option<&'static str>,
+    model_description: fn() -> Result<String, String>,
+    documentation: fn() -> String,
+}
+
+fn xml_of<M: Model>() -> Result<String, String> {
+    let md = fmi_export::describe::model_description::<M>()?;
+    let problems = md.check();
+    if !problems.is_empty() {
+        let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
+        return Err(format!(
+            "the generated model description of {} fails its own checks:\n  {}",
+            M::declaration().model_identifier,
+            list.join("\n  ")
+        ));
+    }
+    Ok(md.to_xml())
+}
+
+const FMUS: [FmuSpec; 2] = [
+    FmuSpec {
+        identifier: "CE150",
+        package: "ce150-fmu",
+        library: "ce150_fmu",
+        resources_dir: None,
+        model_description: xml_of::<Ce150Fmu>,
+        documentation: fmi_export::describe::documentation_html::<Ce150Fmu>,
+    },
+    FmuSpec {
+        identifier: "FISC",
+        package: "fisc-fmu",
+        library: "fisc_fmu",
+        resources_dir: Some("fmu-controller/resources"),
+        model_description: xml_of::<FiscFmu>,
+        documentation: fmi_export::describe::documentation_html::<FiscFmu>,
+    },
+];
+
+/// The FMI platform folder and shared-library extension of the target we build for.
+fn platform() -> Result<(&'static str, &'static str), String> {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => Ok(("linux64", "so")),
+        ("linux", "x86") => Ok(("linux32", "so")),
+        ("windows", "x86_64") => Ok(("win64", "dll")),
+        ("windows", "x86") => Ok(("win32", "dll")),
+        ("macos", _) => Ok(("darwin64", "dylib")),
+        (os, arch) => Err(format!("no FMI 2.0 platform folder for {os}/{arch}")),
+    }
+}
+
+fn library_file_name(library: &str, ext: &str) -> String {
+    match ext {
+        "dll" => format!("{library}.dll"),
+        _ => format!("lib{library}.{ext}"),
+    }
+}
+
+/// `cargo xtask describe CE150|FISC`.
+pub fn describe(identifier: Option<&str>) -> Result<(), String> {
+    let spec = FMUS
+        .iter()
+        .find(|s| Some(s.identifier) == identifier)
+        .ok_or_else(|| "describe takes CE150 or FISC".to_string())?;
+    print!("{}", (spec.model_description)()?);
+    Ok(())
+}
+
+/// `cargo xtask fmus`: builds and packages every FMU; returns the archive paths.
+pub fn fmus() -> Result<Vec<PathBuf>, String> {
+    let root = workspace_root();
+    let mut args = vec!["build", "--release"];
+    for spec in &FMUS {
+        args.extend(["-p", spec.package]);
+    }
+    cargo(&args)?;
+    let (platform, ext) = platform()?;
+    let out_dir = root.join("target").join("fmu");
+    fs::create_dir_all(&out_dir).map_err(|e| format!("creating {}: {e}", out_dir.display()))?;
+    let mut written = Vec::new();
+    for spec in &FMUS {
+        let library = root
+            .join("target")
+            .join("release")
+            .join(library_file_name(spec.library, ext));
+        let binary = fs::read(&library).map_err(|e| format!("reading {}: {e}", library.display()))?;
+        let mut entries: Vec<(String, Vec<u8>)> = vec![
+            ("modelDescription.xml".to_string(), (spec.model_description)()?.into_bytes()),
+            (format!("binaries/{platform}/{}.{ext}", spec.identifier), binary),
+            ("documentation/index.html".to_string(), (spec.documentation)().into_bytes()),
+        ];
+        if let Some(dir) = spec.resources_dir {
+            entries.extend(resource_entries(&root.join(dir))?);
+        }
+        let path = out_dir.join(format!("{}.fmu", spec.identifier));
+        write_zip(&path, &entries)?;
+        println!("xtask: wrote {}", path.display());
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// Every file under `dir`, as `resources/<relative path>`, sorted.
+fn resource_entries(dir: &Path) -> Result<Vec<(String, Vec<u8>)>, String> {
+    let mut files = Vec::new();
+    let read = fs::read_dir(dir).map_err(|e| format!("reading {}: {e}", dir.display()))?;
+    for entry in read {
+        let entry = entry.map_err(|e| format!("reading {}: {e}", dir.display()))?;
+        let path = entry.path();
+        if path.is_file() {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let bytes = fs::read(&path).map_err(|e| format!("reading {}: {e}", path.display()))?;
+            files.push((format!("resources/{name}"), bytes));
+        }
+    }
+    files.sort();
+    Ok(files)
+}
+
+fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
+    use zip::write::SimpleFileOptions;
+    let file = fs::File::create(path).map_err(|e| format!("creating {}: {e}", path.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    // A fixed timestamp (the zip epoch) makes the archive reproducible.
+    let options = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .last_modified_time(zip::DateTime::default())
+        .unix_permissions(0o644);
+    for (name, bytes) in entries {
+        zip.start_file(name.as_str(), options)
+            .map_err(|e| format!("{}: adding {name}: {e}", path.display()))?;
+        zip.write_all(bytes)
+            .map_err(|e| format!("{}: writing {name}: {e}", path.display()))?;
+    }
+    zip.finish().map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(())
+}

@@ -1,0 +1,92 @@
+//! The Python side of the tests: a venv under `tests/.venv` with pinned FMPy, NumPy, SciPy,
+//! pytest, pythonfmu and ecospy (`tests/requirements.txt`), created on first use and refreshed
+//! when the requirements change.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use crate::run::{run, workspace_root};
+
+pub struct Venv {
+    dir: PathBuf,
+}
+
+impl Venv {
+    pub fn python(&self) -> PathBuf {
+        self.dir.join("bin").join("python")
+    }
+}
+
+/// Creates (or reuses) the venv and installs the pinned requirements.
+pub fn ensure_venv() -> Result<Venv, String> {
+    let root = workspace_root();
+    let dir = root.join("tests").join(".venv");
+    let requirements = root.join("tests").join("requirements.txt");
+    let wanted = fs::read_to_string(&requirements)
+        .map_err(|e| format!("reading {}: {e}", requirements.display()))?;
+    let stamp = dir.join(".installed-requirements");
+    let venv = Venv { dir: dir.clone() };
+    if fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) && venv.python().exists() {
+        return Ok(venv);
+    }
+    if !venv.python().exists() {
+        let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_string());
+        run(Command::new(python).arg("-m").arg("venv").arg(&dir))?;
+    }
+    run(Command::new(venv.python()).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"]).arg(&requirements))?;
+    ensure_system_libraries()?;
+    fs::write(&stamp, wanted).map_err(|e| format!("writing {}: {e}", stamp.display()))?;
+    Ok(venv)
+}
+
+/// ecospy's native library links against oneTBB (Debian's `libtbb12`). Install it when missing
+/// and we may (root with apt-get, as on CI); otherwise say what to install.
+fn ensure_system_libraries() -> Result<(), String> {
+    let have_tbb = Command::new("sh")
+        .args(["-c", "ldconfig -p | grep -q 'libtbb.so.12'"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if have_tbb {
+        return Ok(());
+    }
+    let is_root = Command::new("id").arg("-u").output().is_ok_and(|o| o.stdout.starts_with(b"0"));
+    if is_root && Path::new("/usr/bin/apt-get").exists() {
+        run(Command::new("sh").args([
+            "-c",
+            "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libtbb12",
+        ]))
+    } else {
+        Err("ecospy needs the oneTBB runtime: install Debian's libtbb12 (apt-get install libtbb12)".to_string())
+    }
+}
+
+/// Environment a test needs to load pythonfmu-built FMUs (they embed the venv's Python).
+pub fn add_runtime_env(command: &mut Command, venv: &Venv) {
+    command.env("VIRTUAL_ENV", &venv.dir);
+    let path = std::env::var("PATH").unwrap_or_default();
+    command.env("PATH", format!("{}:{path}", venv.dir.join("bin").display()));
+}
+
+/// Builds the third-party test FMUs with pythonfmu into `target/pythonfmu`; returns the folder.
+pub fn build_pythonfmu_fmus(venv: &Venv) -> Result<PathBuf, String> {
+    let root = workspace_root();
+    let out = root.join("target").join("pythonfmu");
+    let script = root.join("orchestrator/tests/data/pythonfmu/build.sh");
+    if !script.exists() {
+        return Err(format!("{} is missing", script.display()));
+    }
+    let mut command = Command::new("bash");
+    command.arg(&script).arg(venv.python()).arg(&out);
+    add_runtime_env(&mut command, venv);
+    run(&mut command)?;
+    Ok(out)
+}
+
+/// Runs pytest over `tests/`.
+pub fn pytest(venv: &Venv) -> Result<(), String> {
+    let mut command = Command::new(venv.python());
+    command.args(["-m", "pytest", "tests", "-q", "-p", "no:cacheprovider"]);
+    add_runtime_env(&mut command, venv);
+    run(&mut command)
+}
