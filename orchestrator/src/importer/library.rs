@@ -1,0 +1,273 @@
+//! Loading an FMU's shared library and resolving its FMI 2.0 Co-Simulation functions.
+
+use std::ffi::CStr;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicUsize;
+
+use fmi2_abi::*;
+
+use super::error::ImportError;
+
+/// Declares [`Fmi2Functions`] (one typed field per function) and its resolver from one list, so
+/// that the struct, the names looked up and the check against
+/// [`fmi2_abi::CO_SIMULATION_FUNCTION_NAMES`] cannot disagree.
+macro_rules! fmi2_functions {
+    ($($name:ident: $type:ty,)*) => {
+        /// The FMI 2.0 Co-Simulation functions of one loaded FMU library, as typed function
+        /// pointers (field names are the C names).
+        ///
+        /// Valid as long as the library is loaded: the importer keeps the library alive for as long
+        /// as the [`Fmu`](super::Fmu) or any of its [`Instance`](super::Instance)s lives. Calling a
+        /// pointer is `unsafe` (the FMU trusts every pointer it is given); [`Instance`](super::Instance)
+        /// is the safe API over them.
+        #[allow(non_snake_case)]
+        #[derive(Clone, Copy, Debug)]
+        pub struct Fmi2Functions {
+            $(
+                #[doc = concat!("`", stringify!($name), "`.")]
+                pub $name: $type,
+            )*
+        }
+
+        impl Fmi2Functions {
+            /// The C names of the fields, in declaration order.
+            pub const NAMES: &[&str] = &[$(stringify!($name)),*];
+
+            /// Looks every function up in `library` (at `path`, for messages).
+            ///
+            /// # Safety
+            /// Each symbol found must be the FMI 2.0 function of that name, with the C signature of
+            /// `fmi2FunctionTypes.h`: the pointers are typed on that assumption.
+            unsafe fn resolve(library: &libloading::Library, path: &Path) -> Result<Self, ImportError> {
+                Ok(Self {
+                    $(
+                        // SAFETY: the caller guarantees the symbol has this function's C type; the
+                        // pointer is copied out of the `Symbol` and stays valid as long as
+                        // `library` is loaded, which `LoadedLibrary` (the only caller) guarantees by
+                        // owning the library next to the pointers.
+                        $name: unsafe { resolve_symbol::<$type>(library, path, stringify!($name)) }?,
+                    )*
+                })
+            }
+        }
+    };
+}
+
+fmi2_functions! {
+    fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE,
+    fmi2GetVersion: fmi2GetVersionTYPE,
+    fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE,
+    fmi2Instantiate: fmi2InstantiateTYPE,
+    fmi2FreeInstance: fmi2FreeInstanceTYPE,
+    fmi2SetupExperiment: fmi2SetupExperimentTYPE,
+    fmi2EnterInitializationMode: fmi2EnterInitializationModeTYPE,
+    fmi2ExitInitializationMode: fmi2ExitInitializationModeTYPE,
+    fmi2Terminate: fmi2TerminateTYPE,
+    fmi2Reset: fmi2ResetTYPE,
+    fmi2GetReal: fmi2GetRealTYPE,
+    fmi2GetInteger: fmi2GetIntegerTYPE,
+    fmi2GetBoolean: fmi2GetBooleanTYPE,
+    fmi2GetString: fmi2GetStringTYPE,
+    fmi2SetReal: fmi2SetRealTYPE,
+    fmi2SetInteger: fmi2SetIntegerTYPE,
+    fmi2SetBoolean: fmi2SetBooleanTYPE,
+    fmi2SetString: fmi2SetStringTYPE,
+    fmi2GetFMUstate: fmi2GetFMUstateTYPE,
+    fmi2SetFMUstate: fmi2SetFMUstateTYPE,
+    fmi2FreeFMUstate: fmi2FreeFMUstateTYPE,
+    fmi2SerializedFMUstateSize: fmi2SerializedFMUstateSizeTYPE,
+    fmi2SerializeFMUstate: fmi2SerializeFMUstateTYPE,
+    fmi2DeSerializeFMUstate: fmi2DeSerializeFMUstateTYPE,
+    fmi2GetDirectionalDerivative: fmi2GetDirectionalDerivativeTYPE,
+    fmi2SetRealInputDerivatives: fmi2SetRealInputDerivativesTYPE,
+    fmi2GetRealOutputDerivatives: fmi2GetRealOutputDerivativesTYPE,
+    fmi2DoStep: fmi2DoStepTYPE,
+    fmi2CancelStep: fmi2CancelStepTYPE,
+    fmi2GetStatus: fmi2GetStatusTYPE,
+    fmi2GetRealStatus: fmi2GetRealStatusTYPE,
+    fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE,
+    fmi2GetBooleanStatus: fmi2GetBooleanStatusTYPE,
+    fmi2GetStringStatus: fmi2GetStringStatusTYPE,
+}
+
+/// Looks one function up.
+///
+/// # Safety
+/// The symbol `name`, if present, must have the type `T`.
+unsafe fn resolve_symbol<T: Copy>(
+    library: &libloading::Library,
+    path: &Path,
+    name: &'static str,
+) -> Result<T, ImportError> {
+    // SAFETY: the caller guarantees the symbol's type. The value is copied out of the `Symbol`
+    // (a function pointer), whose validity is tied to the library by the caller.
+    let symbol = unsafe { library.get::<T>(name.as_bytes()) };
+    match symbol {
+        Ok(symbol) => Ok(*symbol),
+        Err(error) => Err(ImportError::MissingFunction {
+            library: path.to_path_buf(),
+            function: name,
+            reason: error.to_string(),
+        }),
+    }
+}
+
+/// An FMU's library, loaded, with its functions resolved.
+///
+/// Shared (behind an `Arc`) by the [`Fmu`](super::Fmu) and its instances, so that the code stays
+/// mapped while any instance exists.
+pub(crate) struct LoadedLibrary {
+    pub(crate) functions: Fmi2Functions,
+    pub(crate) path: PathBuf,
+    /// Instances of this library alive now (for `canBeInstantiatedOnlyOncePerProcess`).
+    pub(crate) live_instances: AtomicUsize,
+    /// Declared last: the pointers above must not outlive it (fields drop in order).
+    _library: libloading::Library,
+}
+
+impl LoadedLibrary {
+    /// Loads the library at `path`, resolves every FMI 2.0 Co-Simulation function and checks
+    /// `fmi2GetTypesPlatform()` (a library built for another types platform would not match our
+    /// C types).
+    pub(crate) fn load(path: &Path) -> Result<LoadedLibrary, ImportError> {
+        let library = open_library(path)?;
+        // SAFETY: the library is an FMI 2.0 Co-Simulation FMU's binary (we found it at the place
+        // the standard gives it), so its fmi2* symbols are the standard's functions with the
+        // standard's signatures; `functions` is stored next to `library` below.
+        let functions = unsafe { Fmi2Functions::resolve(&library, path) }?;
+        // SAFETY: fmi2GetTypesPlatform takes no arguments and may be called at any time, before
+        // any instance exists; it returns a static NUL-terminated string (checked for NULL).
+        let platform = unsafe { (functions.fmi2GetTypesPlatform)() };
+        let found = if platform.is_null() {
+            "(NULL)".to_owned()
+        } else {
+            // SAFETY: non-NULL, and the standard makes it a NUL-terminated static string.
+            unsafe { CStr::from_ptr(platform) }
+                .to_string_lossy()
+                .into_owned()
+        };
+        if found.as_bytes() != FMI2_TYPES_PLATFORM.to_bytes() {
+            return Err(ImportError::WrongTypesPlatform {
+                library: path.to_path_buf(),
+                found,
+            });
+        }
+        // SAFETY: as for fmi2GetTypesPlatform.
+        let version = unsafe { (functions.fmi2GetVersion)() };
+        if !version.is_null() {
+            // SAFETY: non-NULL, NUL-terminated static string per the standard.
+            let version = unsafe { CStr::from_ptr(version) }.to_string_lossy();
+            if !version.starts_with("2.") {
+                log::warn!(
+                    "{}: fmi2GetVersion() returned \"{version}\", expected \"2.0\"; going on",
+                    path.display()
+                );
+            }
+        }
+        Ok(LoadedLibrary {
+            functions,
+            path: path.to_path_buf(),
+            live_instances: AtomicUsize::new(0),
+            _library: library,
+        })
+    }
+}
+
+/// Opens a shared library the way FMI 2.0 asks: on Windows the library's own directory is searched
+/// for the DLLs it depends on; elsewhere the library's symbols stay local to it (two FMUs
+/// exporting the same `fmi2*` names must not see each other's).
+fn open_library(path: &Path) -> Result<libloading::Library, ImportError> {
+    let error = |e: libloading::Error| ImportError::LoadLibrary {
+        library: path.to_path_buf(),
+        reason: e.to_string(),
+    };
+    #[cfg(windows)]
+    {
+        use libloading::os::windows::{LOAD_WITH_ALTERED_SEARCH_PATH, Library};
+        // SAFETY: loading runs the DLL's initialisation code; the FMU's code is trusted as much
+        // as the functions we are about to call.
+        unsafe { Library::load_with_flags(path, LOAD_WITH_ALTERED_SEARCH_PATH) }
+            .map(Into::into)
+            .map_err(error)
+    }
+    #[cfg(not(windows))]
+    {
+        // SAFETY: loading runs the library's initialisers; the FMU's code is trusted as much as
+        // the functions we are about to call. libloading's default is RTLD_LAZY | RTLD_LOCAL.
+        unsafe { libloading::Library::new(path) }.map_err(error)
+    }
+}
+
+/// Loads a shared library for the rest of the process with its symbols made global, so that FMU
+/// libraries loaded afterwards can use them.
+///
+/// This is for FMUs that expect their host to provide a runtime: a pythonfmu FMU's binary uses
+/// the Python C API (`Py_Initialize`, `_Py_NoneStruct`, ...) without linking libpython, because
+/// its usual host (FMPy) is a Python process. Preloading the matching `libpython3.X.so` with this
+/// function makes such an FMU loadable from a Rust process (the alternative is `LD_PRELOAD`).
+///
+/// The library is never unloaded: FMU libraries loaded later may hold pointers into it.
+/// On Windows, where symbols are not shared this way, it is merely loaded (the loader finds an
+/// already-loaded DLL by name).
+pub fn preload_global_library(path: &Path) -> Result<(), ImportError> {
+    let error = |e: libloading::Error| ImportError::LoadLibrary {
+        library: path.to_path_buf(),
+        reason: e.to_string(),
+    };
+    #[cfg(unix)]
+    let library: libloading::Library = {
+        use libloading::os::unix::{Library, RTLD_GLOBAL, RTLD_NOW};
+        // SAFETY: loading runs the library's initialisers; the caller names a library it wants in
+        // the process (it is the caller's runtime dependency).
+        unsafe { Library::open(Some(path), RTLD_NOW | RTLD_GLOBAL) }
+            .map_err(error)?
+            .into()
+    };
+    #[cfg(not(unix))]
+    // SAFETY: as above.
+    let library: libloading::Library = unsafe { libloading::Library::new(path) }.map_err(error)?;
+    // Deliberately kept for the life of the process (see the doc comment).
+    std::mem::forget(library);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_struct_has_one_field_per_standard_function_in_order() {
+        assert_eq!(Fmi2Functions::NAMES, &CO_SIMULATION_FUNCTION_NAMES[..]);
+    }
+
+    #[test]
+    fn a_library_that_is_not_an_fmu_is_refused_naming_the_first_missing_function() {
+        // The C library of this very process exports no fmi2* function.
+        let libc = if cfg!(target_os = "linux") {
+            Path::new("libc.so.6")
+        } else {
+            return;
+        };
+        let error = LoadedLibrary::load(libc)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            error.contains("does not export the FMI 2.0 function fmi2GetTypesPlatform"),
+            "{error}"
+        );
+        assert!(error.contains("libc.so.6"), "{error}");
+    }
+
+    #[test]
+    fn a_missing_library_file_is_a_load_error_naming_it() {
+        let error = LoadedLibrary::load(Path::new("/nonexistent/dir/Model.so"))
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(
+            error.starts_with("cannot load /nonexistent/dir/Model.so: "),
+            "{error}"
+        );
+    }
+}
