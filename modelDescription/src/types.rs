@@ -64,7 +64,11 @@ pub struct Unit {
 }
 
 /// `<BaseUnit>`: exponents of the SI base units, with factor and offset.
-#[derive(Clone, Debug, PartialEq, Default)]
+///
+/// FMI 2.0 section 2.2.2: `value_in_SI_base_units = factor * value_in_this_unit + offset`.
+/// `Default` is the dimensionless unit with factor 1 and offset 0 (the standard's defaults, not
+/// Rust's zero).
+#[derive(Clone, Debug, PartialEq)]
 pub struct BaseUnit {
     pub kg: i32,
     pub m: i32,
@@ -80,12 +84,43 @@ pub struct BaseUnit {
     pub offset: f64,
 }
 
-/// `<DisplayUnit>`.
-#[derive(Clone, Debug, PartialEq, Default)]
+/// `<DisplayUnit>`: `display_value = factor * value + offset` (FMI 2.0 section 2.2.2).
+///
+/// `Default` has factor 1 and offset 0 (the standard's defaults, not Rust's zero).
+#[derive(Clone, Debug, PartialEq)]
 pub struct DisplayUnit {
     pub name: String,
+    /// Default 1.
     pub factor: f64,
+    /// Default 0.
     pub offset: f64,
+}
+
+impl Default for BaseUnit {
+    fn default() -> Self {
+        BaseUnit {
+            kg: 0,
+            m: 0,
+            s: 0,
+            a: 0,
+            k: 0,
+            mol: 0,
+            cd: 0,
+            rad: 0,
+            factor: 1.0,
+            offset: 0.0,
+        }
+    }
+}
+
+impl Default for DisplayUnit {
+    fn default() -> Self {
+        DisplayUnit {
+            name: String::new(),
+            factor: 1.0,
+            offset: 0.0,
+        }
+    }
 }
 
 /// `<SimpleType>` of `<TypeDefinitions>`.

@@ -1,0 +1,60 @@
+<?xml version="1.0" encoding="ISO-8859-1"?>
+<fmiModelDescription
+  fmiVersion="2.0"
+  modelName="Dahlquist"
+  description="This model implements the Dahlquist test equation der(x) = -k * x."
+  guid="{221063D2-EF4A-45FE-B954-B5BFEEA9A59B}"
+  numberOfEventIndicators="0">
+
+  <ModelExchange modelIdentifier="Dahlquist" canGetAndSetFMUstate="true" canSerializeFMUstate="true">
+    <SourceFiles>
+      <File name="all.c"/>
+    </SourceFiles>
+  </ModelExchange>
+
+  <CoSimulation modelIdentifier="Dahlquist" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true">
+    <SourceFiles>
+      <File name="all.c"/>
+    </SourceFiles>
+  </CoSimulation>
+
+  <LogCategories>
+    <Category name="logEvents" description="Log events"/>
+    <Category name="logStatusError" description="Log error messages"/>
+  </LogCategories>
+
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.1"/>
+
+  <ModelVariables>
+    <!-- 1 -->
+    <ScalarVariable name="time" valueReference="0" causality="independent" variability="continuous" description="Simulation time">
+      <Real/>
+    </ScalarVariable>
+    <!-- 2 -->
+    <ScalarVariable name="x" valueReference="1" causality="output" variability="continuous" initial="exact" description="the only state">
+      <Real start="1"/>
+    </ScalarVariable>
+    <!-- 3 -->
+    <ScalarVariable name="der(x)" valueReference="2" causality="local" variability="continuous" initial="calculated">
+      <Real derivative="2"/>
+    </ScalarVariable>
+    <!-- 4 -->
+    <ScalarVariable name="k" valueReference="3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1"/>
+    </ScalarVariable>
+  </ModelVariables>
+
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="2"/>
+    </Outputs>
+    <Derivatives>
+      <Unknown index="3"/>
+    </Derivatives>
+    <InitialUnknowns>
+      <Unknown index="2"/>
+      <Unknown index="3"/>
+    </InitialUnknowns>
+  </ModelStructure>
+
+</fmiModelDescription>
