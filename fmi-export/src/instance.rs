@@ -38,17 +38,12 @@ impl CallError {
 
 pub type CallResult<T = ()> = Result<T, CallError>;
 
-/// The default `initial` of a causality/variability pair (FMI 2.0.4, section 2.2.7).
+/// The variable's `initial`, or the standard's default for its causality/variability
+/// (FMI 2.0.4, section 2.2.7).
 pub fn effective_initial<M>(variable: &Variable<M>) -> Option<Initial> {
     variable
         .initial
-        .or(match (variable.causality, variable.variability) {
-            (_, Variability::Constant) => Some(Initial::Exact),
-            (Causality::Parameter, _) => Some(Initial::Exact),
-            (Causality::CalculatedParameter, _) => Some(Initial::Calculated),
-            (Causality::Output | Causality::Local, _) => Some(Initial::Calculated),
-            (Causality::Input | Causality::Independent, _) => None,
-        })
+        .or_else(|| model_description::default_initial(variable.causality, variable.variability))
 }
 
 /// Value reference -> index into the declaration's variables, one dense table per base type.

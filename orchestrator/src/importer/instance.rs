@@ -293,6 +293,13 @@ impl Instance {
         &self.library.functions
     }
 
+    /// The raw `fmi2Component` and function table, for conformance tests that must call the C
+    /// ABI with arguments this safe API refuses to pass (NULL pointers, foreign FMU states).
+    /// Calls made through them bypass this instance's bookkeeping (status, trace, fatal flag).
+    pub fn raw(&self) -> (fmi2Component, &Fmi2Functions) {
+        (self.c(), self.functions())
+    }
+
     fn c(&self) -> fmi2Component {
         self.component.as_ptr()
     }
