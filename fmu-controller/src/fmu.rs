@@ -1,0 +1,775 @@
+//! The `FISC` FMU: the decentralized controller behind the export layer's [`Model`] trait, with
+//! the variables of design note section 7.
+//!
+//! Time stepping (design note section 6): the outputs at `t_k` are a pure function of the inputs
+//! at `t_k` and the internal state `c_k = (z, Xhat, Ahat)` (direct feedthrough, declared in
+//! ModelStructure); `doStep(t_k, h)` advances `c` by one forward-Euler step with the inputs and
+//! the outputs `u_k` held. Any positive step size works, and it may change from step to step.
+//!
+//! Variability choices: `W_*`, `Phi_*`, `gamma_*`, the output limits, `switching` and `adapt`
+//! are **tunable** (changing them mid-run re-tunes the law or the adaptation without touching
+//! the internal state, and every value is re-validated); the sliding-surface coefficients
+//! `alpha*` (they define what z and sigma mean), the identifier poles `lambda_*` (the reference
+//! model), `adapt_full_matrix`, `velocity_reference` and the nominal plant parameters (they fix
+//! `B` and `Ahat(0)`) are **fixed**.
+
+use fmi_export::{
+    Causality, DefaultExperimentDeclaration, EnumerationDeclaration, FmuDeclaration, Model,
+    StateReader, StateWriter, UnitDeclaration, Value, Variability, Variable,
+};
+use nalgebra::SMatrix;
+
+use crate::controller::DecentralizedController;
+use crate::controller::{ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState};
+use crate::presets::{PresetValue, preset};
+use crate::switching::SwitchingLaw;
+
+/// Version of the model's part of a serialized FMU state; bump it when `save` changes.
+const STATE_LAYOUT_VERSION: u32 = 1;
+
+/// The FISC controller as an FMU model.
+#[derive(Clone, Debug)]
+pub struct FiscFmu {
+    controller: DecentralizedController,
+    inputs: ControllerInputs,
+    /// False until `initialize`: until then the outputs are those of a fresh start from the
+    /// current parameters (so that reading them in initialization mode shows `Ahat(0)`).
+    running: bool,
+    outputs: OutputValues,
+}
+
+/// The values the output variables read: the law's outputs and the current `Ahat`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+struct OutputValues {
+    law: ControllerOutputs,
+    hs_system_matrix: SMatrix<f64, 4, 4>,
+    vs_system_matrix: SMatrix<f64, 5, 5>,
+}
+
+impl FiscFmu {
+    /// The controller (configuration and internal state).
+    pub fn controller(&self) -> &DecentralizedController {
+        &self.controller
+    }
+
+    /// The current inputs.
+    pub fn inputs(&self) -> &ControllerInputs {
+        &self.inputs
+    }
+
+    /// The law's outputs as of the last `compute_outputs` (a step does not refresh them).
+    pub fn outputs(&self) -> &ControllerOutputs {
+        &self.outputs.law
+    }
+
+    /// True once `initialize` has run.
+    pub fn is_running(&self) -> bool {
+        self.running
+    }
+
+    /// Sets the start values of the named preset (see [`crate::presets`]) through the
+    /// declaration's setters, as a tool would; the caller validates afterwards.
+    pub fn apply_preset(&mut self, name: &str) -> Result<(), String> {
+        let values = preset(name).ok_or_else(|| format!("no preset named {name:?}"))?;
+        for &(variable_name, value) in values {
+            self.set_by_name(variable_name, value)?;
+        }
+        Ok(())
+    }
+
+    /// Sets one settable variable by name, with a value of its type.
+    pub fn set_by_name(&mut self, name: &str, value: PresetValue) -> Result<(), String> {
+        let variable = DECLARATION
+            .variables
+            .iter()
+            .find(|variable| variable.name == name)
+            .ok_or_else(|| format!("FISC has no variable {name:?}"))?;
+        match (&variable.value, value) {
+            (Value::Real { set: Some(set), .. }, PresetValue::Real(v)) => set(self, v),
+            (Value::Integer { set: Some(set), .. }, PresetValue::Integer(v))
+            | (Value::Enumeration { set: Some(set), .. }, PresetValue::Integer(v)) => set(self, v),
+            (Value::Boolean { set: Some(set), .. }, PresetValue::Boolean(v)) => set(self, v),
+            _ => {
+                return Err(format!(
+                    "{name} cannot be set to {value:?} (not settable or of another type)"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The outputs for the current inputs and internal state, without changing either.
+    fn evaluate_outputs(&self) -> OutputValues {
+        let config = &self.controller.config;
+        let fresh_state;
+        let state = if self.running {
+            &self.controller.state
+        } else {
+            fresh_state = config.initial_state(&self.inputs.x);
+            &fresh_state
+        };
+        OutputValues {
+            law: config.outputs(state, &self.inputs),
+            hs_system_matrix: state.hs.estimate.system_matrix,
+            vs_system_matrix: state.vs.estimate.system_matrix,
+        }
+    }
+
+    /// The name of the first input that is not finite, if any.
+    fn first_non_finite_input(&self) -> Option<(&'static str, f64)> {
+        DECLARATION
+            .variables
+            .iter()
+            .filter(|variable| variable.causality == Causality::Input)
+            .find_map(|variable| match variable.value {
+                Value::Real { get, .. } if !get(self).is_finite() => {
+                    Some((variable.name, get(self)))
+                }
+                _ => None,
+            })
+    }
+
+    /// Every Real parameter that is not finite, as a message.
+    fn non_finite_parameters(&self) -> Vec<String> {
+        DECLARATION
+            .variables
+            .iter()
+            .filter(|variable| variable.causality == Causality::Parameter)
+            .filter_map(|variable| match variable.value {
+                Value::Real { get, .. } if !get(self).is_finite() => Some(format!(
+                    "{} must be finite, got {}",
+                    variable.name,
+                    get(self)
+                )),
+                _ => None,
+            })
+            .collect()
+    }
+
+    fn config_mut(&mut self) -> &mut ControllerConfig {
+        &mut self.controller.config
+    }
+}
+
+impl Model for FiscFmu {
+    fn declaration() -> &'static FmuDeclaration<Self> {
+        &DECLARATION
+    }
+
+    fn new() -> Self {
+        let mut model = Self {
+            controller: DecentralizedController::new(ControllerConfig::default()),
+            inputs: ControllerInputs::default(),
+            running: false,
+            outputs: OutputValues::default(),
+        };
+        model.compute_outputs();
+        model
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        let mut problems = self.non_finite_parameters();
+        if let Err(message) = self.controller.config.validate() {
+            problems.push(message);
+        }
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(format!("invalid FISC parameters: {}", problems.join("; ")))
+        }
+    }
+
+    /// `z = 0`, `Ahat(0)` = the Jacobians of the nominal parameters as set now; `Xhat(0)` is
+    /// taken from the measurement at the first step.
+    fn initialize(&mut self, _start_time: f64) -> Result<(), String> {
+        self.controller.reset(&self.inputs.x);
+        self.running = true;
+        self.compute_outputs();
+        Ok(())
+    }
+
+    fn compute_outputs(&mut self) {
+        self.outputs = self.evaluate_outputs();
+    }
+
+    /// The controller is time-invariant: `time` is not used. Fails, leaving the model as it
+    /// was, for a non-positive or non-finite step, a non-finite input, or a state that would
+    /// become non-finite.
+    fn do_step(&mut self, _time: f64, step: f64) -> Result<(), String> {
+        if !self.running {
+            return Err("FISC: do_step before initialization".to_string());
+        }
+        if !(step.is_finite() && step > 0.0) {
+            return Err(format!(
+                "FISC: the communication step must be positive and finite, got {step}"
+            ));
+        }
+        if let Some((name, value)) = self.first_non_finite_input() {
+            return Err(format!(
+                "FISC: input {name} is {value}, not a finite number"
+            ));
+        }
+        let mut state = self.controller.state;
+        self.controller
+            .config
+            .advance(&mut state, &self.inputs, step);
+        if !state.is_finite() {
+            return Err(format!(
+                "FISC: the internal state would become non-finite with step {step}; \
+                 the step is refused (try a smaller step or a smaller gamma)"
+            ));
+        }
+        // The outputs now lag the state; the export layer calls `compute_outputs` before the
+        // next read (Model contract), so they are not recomputed here.
+        self.controller.state = state;
+        Ok(())
+    }
+
+    /// Layout: layout version; every parameter and input in declaration order (through the
+    /// declaration's getters, so that nothing can be forgotten); the running flag, the
+    /// first-measurement flag and the 59 internal states.
+    fn save(&self, out: &mut StateWriter) {
+        out.u32(STATE_LAYOUT_VERSION);
+        for variable in settable_variables() {
+            match variable.value {
+                Value::Real { get, .. } => out.f64(get(self)),
+                Value::Integer { get, .. } | Value::Enumeration { get, .. } => out.i32(get(self)),
+                Value::Boolean { get, .. } => out.bool(get(self)),
+            }
+        }
+        out.bool(self.running);
+        out.bool(self.controller.state.awaiting_first_measurement);
+        out.f64s(&self.controller.state.to_array());
+    }
+
+    fn load(&mut self, input: &mut StateReader<'_>) -> Result<(), String> {
+        let version = input.u32()?;
+        if version != STATE_LAYOUT_VERSION {
+            return Err(format!(
+                "FISC state layout version {version} is not the supported {STATE_LAYOUT_VERSION}"
+            ));
+        }
+        for variable in settable_variables() {
+            load_variable(self, variable, input)?;
+        }
+        self.running = input.bool()?;
+        let awaiting_first_measurement = input.bool()?;
+        let mut internal = [0.0; ControllerState::LEN];
+        input.f64s(&mut internal)?;
+        self.controller.state.set_from_array(&internal);
+        self.controller.state.awaiting_first_measurement = awaiting_first_measurement;
+        self.compute_outputs();
+        Ok(())
+    }
+}
+
+/// The variables `save` and `load` cover: every one with a setter (parameters and inputs).
+fn settable_variables() -> impl Iterator<Item = &'static Variable<FiscFmu>> {
+    DECLARATION.variables.iter().filter(|variable| {
+        matches!(
+            variable.value,
+            Value::Real { set: Some(_), .. }
+                | Value::Integer { set: Some(_), .. }
+                | Value::Enumeration { set: Some(_), .. }
+                | Value::Boolean { set: Some(_), .. }
+        )
+    })
+}
+
+/// Reads one variable's saved value and sets it; a value the setter does not take (an unknown
+/// enumeration item) is an error.
+fn load_variable(
+    model: &mut FiscFmu,
+    variable: &Variable<FiscFmu>,
+    input: &mut StateReader<'_>,
+) -> Result<(), String> {
+    let taken = match variable.value {
+        Value::Real {
+            get,
+            set: Some(set),
+            ..
+        } => {
+            let value = input.f64()?;
+            set(model, value);
+            get(model).to_bits() == value.to_bits()
+        }
+        Value::Integer {
+            get,
+            set: Some(set),
+            ..
+        }
+        | Value::Enumeration {
+            get,
+            set: Some(set),
+            ..
+        } => {
+            let value = input.i32()?;
+            set(model, value);
+            get(model) == value
+        }
+        Value::Boolean {
+            get,
+            set: Some(set),
+            ..
+        } => {
+            let value = input.bool()?;
+            set(model, value);
+            get(model) == value
+        }
+        _ => true,
+    };
+    if taken {
+        Ok(())
+    } else {
+        Err(format!(
+            "serialized FISC state holds a value of {} that the variable does not take",
+            variable.name
+        ))
+    }
+}
+
+/// Sets the switching law of both subsystems; codes other than the enumeration's items leave it
+/// unchanged (the export layer only passes item values, and `load` reports the mismatch).
+fn set_switching_law(model: &mut FiscFmu, code: i32) {
+    if let Some(law) = SwitchingLaw::from_code(code) {
+        let config = model.config_mut();
+        config.hs.law.switching.law = law;
+        config.vs.law.switching.law = law;
+    }
+}
+
+/// A Real variable with a getter and (for non-outputs) a setter on the same field path.
+macro_rules! real {
+    (output $name:literal, $vr:literal, $unit:expr, $depends_on:expr, $description:literal,
+     $($path:tt)+) => {
+        Variable {
+            name: $name,
+            value_reference: $vr,
+            description: $description,
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            initial: None,
+            value: Value::Real {
+                unit: $unit,
+                min: None,
+                max: None,
+                get: |m: &FiscFmu| m.$($path)+,
+                set: None,
+            },
+            depends_on: $depends_on,
+        }
+    };
+    (input $name:literal, $vr:literal, $unit:expr, $description:literal, $($path:tt)+) => {
+        real!(@settable $name, $vr, Input, Continuous, $unit, None, $description, $($path)+)
+    };
+    (parameter $variability:ident $name:literal, $vr:literal, $unit:expr, $min:expr,
+     $description:literal, $($path:tt)+) => {
+        real!(@settable $name, $vr, Parameter, $variability, $unit, $min, $description,
+              $($path)+)
+    };
+    (@settable $name:literal, $vr:literal, $causality:ident, $variability:ident, $unit:expr,
+     $min:expr, $description:literal, $($path:tt)+) => {
+        Variable {
+            name: $name,
+            value_reference: $vr,
+            description: $description,
+            causality: Causality::$causality,
+            variability: Variability::$variability,
+            initial: None,
+            value: Value::Real {
+                unit: $unit,
+                min: $min,
+                max: None,
+                get: |m: &FiscFmu| m.$($path)+,
+                set: Some(|m: &mut FiscFmu, v: f64| m.$($path)+ = v),
+            },
+            depends_on: &[],
+        }
+    };
+}
+
+/// A Boolean parameter on a field path.
+macro_rules! boolean_parameter {
+    ($variability:ident $name:literal, $vr:literal, $description:literal, $($path:tt)+) => {
+        Variable {
+            name: $name,
+            value_reference: $vr,
+            description: $description,
+            causality: Causality::Parameter,
+            variability: Variability::$variability,
+            initial: None,
+            value: Value::Boolean {
+                get: |m: &FiscFmu| m.$($path)+,
+                set: Some(|m: &mut FiscFmu, v: bool| m.$($path)+ = v),
+            },
+            depends_on: &[],
+        }
+    };
+}
+
+/// The inputs `u1` depends on at once: the elevation states and the psi reference with both
+/// derivatives (`dpsi_ref` enters through `dXd`; `ddpsi_ref` only with `velocity_reference`).
+const HS_LAW_INPUTS: &[&str] = &[
+    "x[1]",
+    "x[2]",
+    "x[3]",
+    "x[4]",
+    "psi_ref",
+    "dpsi_ref",
+    "ddpsi_ref",
+];
+/// The inputs `sigma_h` and `ufs_h` depend on at once (`dpsi_ref` only with
+/// `velocity_reference`, through `Xd`; never the acceleration).
+const HS_SURFACE_INPUTS: &[&str] = &["x[1]", "x[2]", "x[3]", "x[4]", "psi_ref", "dpsi_ref"];
+/// The inputs `u2` depends on at once (as for `u1`, on the azimuth side).
+const VS_LAW_INPUTS: &[&str] = &[
+    "x[5]",
+    "x[6]",
+    "x[7]",
+    "x[8]",
+    "x[9]",
+    "phi_ref",
+    "dphi_ref",
+    "ddphi_ref",
+];
+/// The inputs `sigma_v` and `ufs_v` depend on at once.
+const VS_SURFACE_INPUTS: &[&str] = &[
+    "x[5]", "x[6]", "x[7]", "x[8]", "x[9]", "phi_ref", "dphi_ref",
+];
+
+/// `min` of the parameters that may not be negative.
+const NON_NEGATIVE: Option<f64> = Some(0.0);
+
+static VARIABLES: &[Variable<FiscFmu>] = &[
+    // Inputs: the measured plant state and the references.
+    real!(input "x[1]", 1, Some("rad"), "Measured elevation angle psi (x1)", inputs.x[0]),
+    real!(input "x[2]", 2, Some("rad/s"), "Measured elevation rate dpsi/dt (x2)", inputs.x[1]),
+    real!(input "x[3]", 3, Some("MU"), "Main-motor state x3 (first lag of u1)", inputs.x[2]),
+    real!(input "x[4]", 4, Some("MU"), "Main-motor state x4 (second lag of u1)", inputs.x[3]),
+    real!(input "x[5]", 5, Some("rad"), "Measured azimuth angle phi (x5)", inputs.x[4]),
+    real!(input "x[6]", 6, Some("rad/s"), "Measured azimuth rate dphi/dt (x6)", inputs.x[5]),
+    real!(input "x[7]", 7, Some("MU"), "Tail-motor state x7 (first lag of u2)", inputs.x[6]),
+    real!(input "x[8]", 8, Some("MU"), "Tail-motor state x8 (second lag of u2)", inputs.x[7]),
+    real!(input "x[9]", 9, Some("N.m"), "Main-rotor reaction torque on the azimuth axis (x9)",
+          inputs.x[8]),
+    real!(input "psi_ref", 10, Some("rad"), "Elevation reference", inputs.psi.value),
+    real!(input "dpsi_ref", 11, Some("rad/s"), "Time derivative of the elevation reference",
+          inputs.psi.rate),
+    real!(input "ddpsi_ref", 12, Some("rad/s2"),
+          "Second time derivative of the elevation reference (used with velocity_reference)",
+          inputs.psi.acceleration),
+    real!(input "phi_ref", 13, Some("rad"), "Azimuth reference", inputs.phi.value),
+    real!(input "dphi_ref", 14, Some("rad/s"), "Time derivative of the azimuth reference",
+          inputs.phi.rate),
+    real!(input "ddphi_ref", 15, Some("rad/s2"),
+          "Second time derivative of the azimuth reference (used with velocity_reference)",
+          inputs.phi.acceleration),
+    // Outputs.
+    real!(output "u1", 101, Some("MU"), HS_LAW_INPUTS,
+          "Main-rotor command (elevation law (3.10), limited to [u1_min, u1_max])",
+          outputs.law.hs.limited),
+    real!(output "u2", 102, Some("MU"), VS_LAW_INPUTS,
+          "Tail-rotor command (azimuth law (3.10), limited to [u2_min, u2_max])",
+          outputs.law.vs.limited),
+    real!(output "sigma_h", 103, None, HS_SURFACE_INPUTS,
+          "Elevation sliding variable alpha1_h.E_h + alpha2_h.z_h (mixed units)",
+          outputs.law.hs.sigma),
+    real!(output "sigma_v", 104, None, VS_SURFACE_INPUTS,
+          "Azimuth sliding variable alpha1_v.E_v + alpha2_v.z_v (mixed units)",
+          outputs.law.vs.sigma),
+    real!(output "ufs_h", 105, None, HS_SURFACE_INPUTS,
+          "Elevation switching term u_fs(sigma_h) (units of dsigma_h/dt)",
+          outputs.law.hs.switching),
+    real!(output "ufs_v", 106, None, VS_SURFACE_INPUTS,
+          "Azimuth switching term u_fs(sigma_v) (units of dsigma_v/dt)",
+          outputs.law.vs.switching),
+    real!(output "a_h21", 107, Some("1/s2"), &[],
+          "Identified entry (2,1) of Ahat_h (nominal -tau_g/I_psi)",
+          outputs.hs_system_matrix[(1, 0)]),
+    real!(output "a_h22", 108, Some("1/s"), &[],
+          "Identified entry (2,2) of Ahat_h (nominal -b_psi/I_psi)",
+          outputs.hs_system_matrix[(1, 1)]),
+    real!(output "a_h23", 109, Some("rad/(s2.MU)"), &[],
+          "Identified entry (2,3) of Ahat_h (nominal b1/I_psi)",
+          outputs.hs_system_matrix[(1, 2)]),
+    real!(output "a_v22", 110, Some("1/s"), &[],
+          "Identified entry (2,2) of Ahat_v (nominal -b_phi/I_phi)",
+          outputs.vs_system_matrix[(1, 1)]),
+    real!(output "a_v23", 111, Some("rad/(s2.MU)"), &[],
+          "Identified entry (2,3) of Ahat_v (nominal b2/I_phi)",
+          outputs.vs_system_matrix[(1, 2)]),
+    real!(output "a_v25", 112, Some("rad/(N.m.s2)"), &[],
+          "Identified entry (2,5) of Ahat_v (nominal -1/I_phi)",
+          outputs.vs_system_matrix[(1, 4)]),
+    real!(output "a_v55", 113, Some("1/s"), &[],
+          "Identified entry (5,5) of Ahat_v (nominal -1/t_pr)",
+          outputs.vs_system_matrix[(4, 4)]),
+    // Sliding surfaces (fixed: they define z and sigma).
+    real!(parameter Fixed "alpha1_h[1]", 201, None, None,
+          "Elevation surface weight of e(psi)", controller.config.hs.law.surface.alpha1[0]),
+    real!(parameter Fixed "alpha1_h[2]", 202, None, None,
+          "Elevation surface weight of e(dpsi/dt)", controller.config.hs.law.surface.alpha1[1]),
+    real!(parameter Fixed "alpha1_h[3]", 203, None, None,
+          "Elevation surface weight of e(x3)", controller.config.hs.law.surface.alpha1[2]),
+    real!(parameter Fixed "alpha1_h[4]", 204, None, None,
+          "Elevation surface weight of e(x4); alpha1_h.B_h = alpha1_h[4]/T1 must be non-zero",
+          controller.config.hs.law.surface.alpha1[3]),
+    real!(parameter Fixed "alpha2_h[1]", 205, None, None,
+          "Elevation surface weight of the integral of e(psi)",
+          controller.config.hs.law.surface.alpha2[0]),
+    real!(parameter Fixed "alpha2_h[2]", 206, None, None,
+          "Elevation surface weight of the integral of e(dpsi/dt)",
+          controller.config.hs.law.surface.alpha2[1]),
+    real!(parameter Fixed "alpha2_h[3]", 207, None, None,
+          "Elevation surface weight of the integral of e(x3)",
+          controller.config.hs.law.surface.alpha2[2]),
+    real!(parameter Fixed "alpha2_h[4]", 208, None, None,
+          "Elevation surface weight of the integral of e(x4)",
+          controller.config.hs.law.surface.alpha2[3]),
+    real!(parameter Fixed "alpha1_v[1]", 209, None, None,
+          "Azimuth surface weight of e(phi)", controller.config.vs.law.surface.alpha1[0]),
+    real!(parameter Fixed "alpha1_v[2]", 210, None, None,
+          "Azimuth surface weight of e(dphi/dt)", controller.config.vs.law.surface.alpha1[1]),
+    real!(parameter Fixed "alpha1_v[3]", 211, None, None,
+          "Azimuth surface weight of e(x7)", controller.config.vs.law.surface.alpha1[2]),
+    real!(parameter Fixed "alpha1_v[4]", 212, None, None,
+          "Azimuth surface weight of e(x8); alpha1_v.B_v = alpha1_v[4]/T2 must be non-zero",
+          controller.config.vs.law.surface.alpha1[3]),
+    real!(parameter Fixed "alpha1_v[5]", 213, None, None,
+          "Azimuth surface weight of e(x9)", controller.config.vs.law.surface.alpha1[4]),
+    real!(parameter Fixed "alpha2_v[1]", 214, None, None,
+          "Azimuth surface weight of the integral of e(phi)",
+          controller.config.vs.law.surface.alpha2[0]),
+    real!(parameter Fixed "alpha2_v[2]", 215, None, None,
+          "Azimuth surface weight of the integral of e(dphi/dt)",
+          controller.config.vs.law.surface.alpha2[1]),
+    real!(parameter Fixed "alpha2_v[3]", 216, None, None,
+          "Azimuth surface weight of the integral of e(x7)",
+          controller.config.vs.law.surface.alpha2[2]),
+    real!(parameter Fixed "alpha2_v[4]", 217, None, None,
+          "Azimuth surface weight of the integral of e(x8)",
+          controller.config.vs.law.surface.alpha2[3]),
+    real!(parameter Fixed "alpha2_v[5]", 218, None, None,
+          "Azimuth surface weight of the integral of e(x9)",
+          controller.config.vs.law.surface.alpha2[4]),
+    // Switching laws (tunable).
+    real!(parameter Tunable "W_h", 219, None, NON_NEGATIVE,
+          "Elevation switching gain W (u_fs saturates at +-W_h)",
+          controller.config.hs.law.switching.w),
+    real!(parameter Tunable "Phi_h", 220, None, None,
+          "Elevation boundary layer Phi on sigma_h (must be positive)",
+          controller.config.hs.law.switching.phi),
+    real!(parameter Tunable "W_v", 221, None, NON_NEGATIVE,
+          "Azimuth switching gain W (u_fs saturates at +-W_v)",
+          controller.config.vs.law.switching.w),
+    real!(parameter Tunable "Phi_v", 222, None, None,
+          "Azimuth boundary layer Phi on sigma_v (must be positive)",
+          controller.config.vs.law.switching.phi),
+    // Identifiers.
+    real!(parameter Tunable "gamma_h", 223, None, NON_NEGATIVE,
+          "Elevation identifier adaptation gain (0 freezes Ahat_h)", controller.config.hs.gamma),
+    real!(parameter Tunable "gamma_v", 224, None, NON_NEGATIVE,
+          "Azimuth identifier adaptation gain (0 freezes Ahat_v)", controller.config.vs.gamma),
+    real!(parameter Fixed "lambda_h", 225, Some("1/s"), None,
+          "Elevation identifier pole: A_m = -lambda_h I (must be positive)",
+          controller.config.hs.lambda),
+    real!(parameter Fixed "lambda_v", 226, Some("1/s"), None,
+          "Azimuth identifier pole: A_m = -lambda_v I (must be positive)",
+          controller.config.vs.lambda),
+    // Output limits (tunable).
+    real!(parameter Tunable "u1_min", 227, Some("MU"), None, "Lower limit of u1",
+          controller.config.hs.law.u_min),
+    real!(parameter Tunable "u1_max", 228, Some("MU"), None, "Upper limit of u1",
+          controller.config.hs.law.u_max),
+    real!(parameter Tunable "u2_min", 229, Some("MU"), None,
+          "Lower limit of u2 (robust preset: -0.4455, the tail torque curve's turning point)",
+          controller.config.vs.law.u_min),
+    real!(parameter Tunable "u2_max", 230, Some("MU"), None, "Upper limit of u2",
+          controller.config.vs.law.u_max),
+    // Nominal plant (Table 2): B_h, B_v and Ahat(0).
+    real!(parameter Fixed "T1", 231, Some("s"), None, "Nominal main-motor time constant",
+          controller.config.nominal.t1),
+    real!(parameter Fixed "T2", 232, Some("s"), None, "Nominal tail-motor time constant",
+          controller.config.nominal.t2),
+    real!(parameter Fixed "tau_g", 233, Some("N.m"), None, "Nominal gravity torque amplitude",
+          controller.config.nominal.tau_g),
+    real!(parameter Fixed "I_psi", 234, Some("kg.m2"), None, "Nominal elevation inertia",
+          controller.config.nominal.i_psi),
+    real!(parameter Fixed "b_psi", 235, Some("kg.m2/s"), None, "Nominal elevation friction",
+          controller.config.nominal.b_psi),
+    real!(parameter Fixed "b1", 236, Some("N.m/MU"), None,
+          "Nominal linear coefficient of the main-rotor torque curve",
+          controller.config.nominal.b1),
+    real!(parameter Fixed "b_phi", 237, Some("kg.m2/s"), None, "Nominal azimuth friction",
+          controller.config.nominal.b_phi),
+    real!(parameter Fixed "I_phi", 238, Some("kg.m2"), None, "Nominal azimuth inertia",
+          controller.config.nominal.i_phi),
+    real!(parameter Fixed "b2", 239, Some("N.m/MU"), None,
+          "Nominal linear coefficient of the tail-rotor torque curve",
+          controller.config.nominal.b2),
+    real!(parameter Fixed "t_pr", 240, Some("s"), None,
+          "Nominal time constant of the main rotor's reaction torque",
+          controller.config.nominal.t_pr),
+    // Options.
+    Variable {
+        name: "switching",
+        value_reference: 1,
+        description: "Switching law u_fs of both subsystems",
+        causality: Causality::Parameter,
+        variability: Variability::Tunable,
+        initial: None,
+        value: Value::Enumeration {
+            type_name: "SwitchingLaw",
+            get: |m: &FiscFmu| m.controller.config.hs.law.switching.law.code(),
+            set: Some(set_switching_law),
+        },
+        depends_on: &[],
+    },
+    boolean_parameter!(Tunable "adapt", 1,
+                       "Adapt Ahat (false: Ahat stays at the nominal Jacobian)",
+                       controller.config.adapt),
+    boolean_parameter!(Fixed "adapt_full_matrix", 2,
+                       "Adapt every entry of Ahat instead of the masked ones",
+                       controller.config.adapt_full_matrix),
+    boolean_parameter!(Fixed "velocity_reference", 3,
+                       "Track the reference rate on the velocity state: Xd = [r, r', 0...]",
+                       controller.config.velocity_reference),
+];
+
+/// Exponents of kg, m, s, A, K, mol, cd, rad.
+const fn unit(name: &'static str, base: [i32; 8]) -> UnitDeclaration {
+    UnitDeclaration {
+        name,
+        base,
+        factor: 1.0,
+    }
+}
+
+static UNITS: &[UnitDeclaration] = &[
+    unit("rad", [0, 0, 0, 0, 0, 0, 0, 1]),
+    unit("rad/s", [0, 0, -1, 0, 0, 0, 0, 1]),
+    unit("rad/s2", [0, 0, -2, 0, 0, 0, 0, 1]),
+    // Machine unit: the normalised actuator signal, dimensionless.
+    unit("MU", [0, 0, 0, 0, 0, 0, 0, 0]),
+    unit("N.m", [1, 2, -2, 0, 0, 0, 0, 0]),
+    unit("1/s", [0, 0, -1, 0, 0, 0, 0, 0]),
+    unit("1/s2", [0, 0, -2, 0, 0, 0, 0, 0]),
+    unit("rad/(s2.MU)", [0, 0, -2, 0, 0, 0, 0, 1]),
+    unit("rad/(N.m.s2)", [-1, -2, 0, 0, 0, 0, 0, 1]),
+    unit("s", [0, 0, 1, 0, 0, 0, 0, 0]),
+    unit("kg.m2", [1, 2, 0, 0, 0, 0, 0, 0]),
+    unit("kg.m2/s", [1, 2, -1, 0, 0, 0, 0, 0]),
+    unit("N.m/MU", [1, 2, -2, 0, 0, 0, 0, 0]),
+];
+
+static ENUMERATIONS: &[EnumerationDeclaration] = &[EnumerationDeclaration {
+    name: "SwitchingLaw",
+    description: "The switching law u_fs(sigma) of the FISC",
+    items: &[
+        (
+            SwitchingLaw::TakagiSugeno.item_name(),
+            SwitchingLaw::TakagiSugeno.code(),
+            "Three-rule Takagi-Sugeno rule base, weighted average (= -W sat(sigma/Phi))",
+        ),
+        (
+            SwitchingLaw::Mamdani.item_name(),
+            SwitchingLaw::Mamdani.code(),
+            "Three-rule Mamdani rule base, min/max inference, centroid",
+        ),
+        (
+            SwitchingLaw::Sign.item_name(),
+            SwitchingLaw::Sign.code(),
+            "-W sgn(sigma): classical sliding mode (chatters)",
+        ),
+    ],
+}];
+
+static DECLARATION: FmuDeclaration<FiscFmu> = FmuDeclaration {
+    model_name: "FISC",
+    model_identifier: "FISC",
+    description: "Decentralized fuzzy-integral-sliding controller with adaptive identifier for \
+                  the CE150 helicopter (elevation u1, azimuth u2)",
+    author: "CE150-FISC developers",
+    version: "0.1.0",
+    license: "MIT OR Apache-2.0",
+    variables: VARIABLES,
+    units: UNITS,
+    enumerations: ENUMERATIONS,
+    default_experiment: DefaultExperimentDeclaration {
+        start_time: 0.0,
+        stop_time: 50.0,
+        step_size: 1e-3,
+        tolerance: None,
+    },
+    documentation_html: DOCUMENTATION_HTML,
+};
+
+/// The model-specific part of `documentation/index.html`.
+const DOCUMENTATION_HTML: &str = r#"<h2>FISC: decentralized fuzzy-integral-sliding controller</h2>
+<p>The controller of Zare and Koofigar for the Humusoft CE150, as fixed by the project's design
+note. Two independent subsystems: elevation (HS, states <code>x[1]..x[4]</code>, output
+<code>u1</code>) and azimuth (VS, states <code>x[5]..x[9]</code>, output <code>u2</code>); the
+coupling between them is treated as an uncertainty.</p>
+
+<h3>Control law (3.10), per subsystem</h3>
+<pre>
+E     = X - Xd,   Xd = [r, 0, ...],   dXd = [r', 0, ...]
+        (velocity_reference: Xd = [r, r', 0, ...], dXd = [r', r'', 0, ...])
+z     = integral of E,  z(0) = 0
+sigma = alpha1 . E + alpha2 . z
+u     = -(alpha1 . B)^-1 ( alpha1 Ahat E + alpha2 . E - alpha1 . dXd + alpha1 Ahat Xd - u_fs(sigma) )
+</pre>
+<p><code>u</code> is then limited to <code>[u_min, u_max]</code>; the limited value is the output and
+the identifier's input. With <code>u_fs = 0</code> this is the equivalent control (3.8): on the
+identified linear model <code>dX/dt = Ahat X + B u</code> the unlimited law gives
+<code>dsigma/dt = u_fs</code>. <code>alpha1 . B</code> (= <code>alpha1_h[4]/T1</code>,
+<code>alpha1_v[4]/T2</code>) must be non-zero.</p>
+
+<h3>Identifier (2.4), (2.11)</h3>
+<pre>
+dXhat/dt = A_m Xhat + (Ahat - A_m) X + B u,    A_m = -lambda I
+dAhat/dt = gamma (e X^T) .* M,                 e = X - Xhat
+</pre>
+<p><code>M</code> selects the adapted entries: a_h21, a_h22, a_h23 and a_v22, a_v23, a_v25, a_v55
+(outputs <code>a_*</code>); <code>adapt_full_matrix</code> adapts all entries, <code>adapt</code> =
+false freezes <code>Ahat</code>. <code>Ahat(0)</code> is the Jacobian (4.2) of the nominal
+parameters (with <code>a_v55 = -1/t_pr</code>), <code>Xhat(0)</code> the first measured state,
+<code>B_h = [0,0,0,1/T1]</code>, <code>B_v = [0,0,0,1/T2,0]</code>. On a linear plant the
+Lyapunov function <code>e^T e + tr(Atilde^T Atilde)/gamma</code> does not increase. Do not expect
+<code>Ahat</code> to converge to the Jacobian on the CE150: a step is not persistently exciting
+and the plant is nonlinear.</p>
+
+<h3>Switching laws (parameter <code>switching</code>)</h3>
+<ul>
+<li><code>takagi_sugeno</code> (default): input sets on sigma N (1 at sigma &lt;= -Phi, 0 at 0),
+ZE (triangle -Phi, 0, Phi), P (mirror of N); rules N&#8594;+W, ZE&#8594;0, P&#8594;-W;
+weighted-average defuzzification. It equals <code>-W sat(sigma/Phi)</code>.</li>
+<li><code>mamdani</code>: the same input sets, output triangles N(-2W,-W,0), ZE(-W,0,W),
+P(0,W,2W), min implication, max aggregation, centroid computed exactly (the aggregate is
+piecewise linear and is integrated analytically between its breakpoints). Odd, saturates at
+&#177;W, within 0.05 W of the Takagi-Sugeno law.</li>
+<li><code>sign</code>: <code>-W sgn(sigma)</code>, the plain sliding-mode law (3.7); it chatters, and
+exists for comparison.</li>
+</ul>
+
+<h3>Time stepping</h3>
+<p>The outputs at t<sub>k</sub> follow at once from the inputs at t<sub>k</sub> (direct
+feedthrough) and the internal state (z, Xhat, Ahat): 59 numbers. <code>fmi2DoStep(t, h)</code>
+advances them by one forward-Euler step with the inputs and outputs held; any positive
+<code>h</code>, variable from step to step. Tunable: W, Phi, gamma, the output limits,
+<code>switching</code>, <code>adapt</code>; everything else is fixed after initialization.</p>
+
+<h3>Presets</h3>
+<p>Start-value files in <code>resources/</code> (SSP 1.0 <code>.ssv</code>):</p>
+<ul>
+<li><b>paper</b> (<code>paper.ssv</code>, the defaults): W_h = W_v = 1, Phi_h = Phi_v = 0.09,
+limits [-1, 1], the alpha vectors of the paper's Section 5, gamma = 20, lambda = 5.</li>
+<li><b>robust</b> (<code>robust.ssv</code>): W_h = W_v = 2 and u2_min = -0.4455.</li>
+</ul>
+<p><b>Known fragility of the paper preset.</b> W = 1 is below the paper's own sufficient
+condition <code>K &gt;= |alpha1 (dF + d)|</code> (about 1.3 for HS and 1.5-1.7 for VS near
+psi = 0.5 rad); only the identifier makes up the gap. On a square-wave reference with a negative
+phi step the azimuth runs away: pushed below u2 = -b2/(2 a2) = -0.4455 the tail torque falls as
+u2 falls, the loop loses authority. The robust preset keeps u2 above that turning point and
+doubles the switching gain; it holds.</p>
+"#;
