@@ -1,0 +1,677 @@
+//! FMI 2.0 Co-Simulation conformance checks through the C ABI.
+//!
+//! The checks load a real shared library with the orchestrator's importer and drive it the way a
+//! host would, then misuse it the ways hosts do: calls in the wrong state, NULL pointers, unknown
+//! value references, non-settable variables, NaN and infinite values, wrong communication points,
+//! non-positive steps, steps past the stop time, garbage FMU states. Each misuse must answer
+//! `fmi2Error` with a logged message, leave the instance's data as it was, and the instance must
+//! run again after `fmi2Reset`.
+//!
+//! A check returns `Err(description)` on the first violation. [`Subject::from_cargo_build`] builds
+//! the subject from the cdylib cargo built next to the running test and a generated model
+//! description, so `cargo test` checks the very library it just built.
+
+pub mod allocations;
+
+use std::ffi::CString;
+use std::path::PathBuf;
+use std::ptr;
+
+use fmi2_abi::*;
+use model_description::ModelDescription;
+use orchestrator::importer::{FmiError, Fmu, Instance};
+
+/// An FMU under test.
+pub struct Subject {
+    pub fmu: Fmu,
+    /// Keeps the assembled FMU directory alive.
+    _dir: tempfile::TempDir,
+}
+
+/// What the checks need to know about the FMU under test, by variable name.
+pub struct Spec {
+    /// A Real input, and a value for it that makes the model move.
+    pub input: &'static str,
+    pub input_value: f64,
+    /// A Real output that changes when the model steps with `input_value`.
+    pub output: &'static str,
+    /// A Real output nobody may set (`initial="calculated"`).
+    pub calculated_output: &'static str,
+    /// A fixed Real parameter, and a value for it that initialization must refuse.
+    pub fixed_parameter: &'static str,
+    pub invalid_value: f64,
+}
+
+/// The cdylib `file` as cargo built it for the running test: cargo leaves the build of the
+/// test's own dependency graph in `target/<profile>/deps` (next to the test binary) and only
+/// copies it up to `target/<profile>` on `cargo build`, so `deps` is the fresh one.
+pub fn built_library(file: &str) -> Result<PathBuf, String> {
+    let exe = std::env::current_exe().map_err(|e| format!("current_exe: {e}"))?;
+    let deps = exe.parent().ok_or("the test binary has no folder")?;
+    [Some(deps), deps.parent()]
+        .into_iter()
+        .flatten()
+        .map(|dir| dir.join(file))
+        .find(|path| path.exists())
+        .ok_or_else(|| format!("{file} is not built next to {}", exe.display()))
+}
+
+impl Subject {
+    /// Assembles an unpacked FMU from `lib<library>.so` of the current cargo profile and the
+    /// given modelDescription.xml.
+    pub fn from_cargo_build(library: &str, model_description_xml: &str) -> Result<Self, String> {
+        let md = ModelDescription::from_xml(model_description_xml).map_err(|e| e.to_string())?;
+        let identifier = md
+            .co_simulation
+            .as_ref()
+            .map(|cs| cs.model_identifier.clone())
+            .ok_or("the model description has no CoSimulation element")?;
+        let (platform, ext) = orchestrator::importer::PLATFORM.ok_or("unsupported platform")?;
+        let built = built_library(&match ext {
+            "dll" => format!("{library}.dll"),
+            _ => format!("lib{library}.{ext}"),
+        })?;
+        let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+        let binaries = dir.path().join("binaries").join(platform);
+        std::fs::create_dir_all(&binaries).map_err(|e| e.to_string())?;
+        std::fs::copy(&built, binaries.join(format!("{identifier}.{ext}")))
+            .map_err(|e| format!("copying {}: {e} (is the cdylib built?)", built.display()))?;
+        std::fs::write(
+            dir.path().join("modelDescription.xml"),
+            model_description_xml,
+        )
+        .map_err(|e| e.to_string())?;
+        let fmu = Fmu::open_dir(dir.path()).map_err(|e| e.to_string())?;
+        Ok(Self { fmu, _dir: dir })
+    }
+
+    pub fn model_description(&self) -> &ModelDescription {
+        self.fmu.model_description()
+    }
+
+    /// The value reference of variable `name`.
+    pub fn vr(&self, name: &str) -> Result<u32, String> {
+        self.model_description()
+            .variable_by_name(name)
+            .map(|v| v.value_reference)
+            .ok_or_else(|| format!("no variable {name}"))
+    }
+
+    pub fn instantiate(&self, name: &str) -> Result<Instance, String> {
+        Instance::instantiate(&self.fmu, name, false, false).map_err(|e| e.to_string())
+    }
+
+    /// An instance through initialization, at t = 0, with an optional stop time and parameters.
+    pub fn initialized(
+        &self,
+        name: &str,
+        stop: Option<f64>,
+        parameters: &[(&str, f64)],
+    ) -> Result<Instance, String> {
+        let mut instance = self.instantiate(name)?;
+        instance
+            .setup_experiment(None, 0.0, stop)
+            .map_err(|e| e.to_string())?;
+        for (parameter, value) in parameters {
+            instance
+                .set_real(&[self.vr(parameter)?], &[*value])
+                .map_err(|e| e.to_string())?;
+        }
+        instance
+            .enter_initialization_mode()
+            .map_err(|e| e.to_string())?;
+        instance
+            .exit_initialization_mode()
+            .map_err(|e| e.to_string())?;
+        Ok(instance)
+    }
+}
+
+fn get(subject: &Subject, instance: &mut Instance, name: &str) -> Result<f64, String> {
+    let mut value = [f64::NAN];
+    instance
+        .get_real(&[subject.vr(name)?], &mut value)
+        .map_err(|e| e.to_string())?;
+    Ok(value[0])
+}
+
+/// Steps `n` times by `h` from `t0` with `spec.input` held at `spec.input_value`; returns the
+/// output after each step.
+fn run(
+    subject: &Subject,
+    spec: &Spec,
+    instance: &mut Instance,
+    t0: f64,
+    h: f64,
+    n: usize,
+) -> Result<Vec<f64>, String> {
+    let input = subject.vr(spec.input)?;
+    let mut outputs = Vec::with_capacity(n);
+    for k in 0..n {
+        instance
+            .set_real(&[input], &[spec.input_value])
+            .map_err(|e| e.to_string())?;
+        instance
+            .do_step(t0 + k as f64 * h, h, false)
+            .map_err(|e| e.to_string())?;
+        outputs.push(get(subject, instance, spec.output)?);
+    }
+    Ok(outputs)
+}
+
+/// `Err` unless `result` is an `fmi2Error` that the FMU explained through the logger.
+fn expect_error<T>(
+    what: &str,
+    result: Result<T, FmiError>,
+    instance: &Instance,
+) -> Result<(), String> {
+    match result {
+        Ok(_) => Err(format!("{what}: the call succeeded, expected fmi2Error")),
+        Err(e) if e.status() != Some(fmi2Status::Error) => {
+            Err(format!("{what}: expected fmi2Error, got {e}"))
+        }
+        Err(_) => match instance.last_logged_message() {
+            Some(m) if !m.is_empty() => Ok(()),
+            _ => Err(format!("{what}: fmi2Error without a logged message")),
+        },
+    }
+}
+
+/// Resets, initializes again and takes a few steps: the instance survived.
+fn revive(
+    subject: &Subject,
+    spec: &Spec,
+    instance: &mut Instance,
+    what: &str,
+) -> Result<(), String> {
+    let context = |e: String| format!("{what}: after the misuse, {e}");
+    instance.reset().map_err(|e| context(e.to_string()))?;
+    instance
+        .setup_experiment(None, 0.0, None)
+        .map_err(|e| context(e.to_string()))?;
+    instance
+        .enter_initialization_mode()
+        .map_err(|e| context(e.to_string()))?;
+    instance
+        .exit_initialization_mode()
+        .map_err(|e| context(e.to_string()))?;
+    run(subject, spec, instance, 0.0, 0.01, 3).map_err(context)?;
+    Ok(())
+}
+
+/// `fmi2Instantiate` refuses a wrong GUID, Model Exchange and a NULL callback struct (NULL).
+pub fn check_instantiate_refusals(subject: &Subject) -> Result<(), String> {
+    let f = subject.fmu.functions();
+    let name = CString::new("refused").map_err(|e| e.to_string())?;
+    let guid = CString::new(subject.model_description().guid.clone()).map_err(|e| e.to_string())?;
+    let wrong =
+        CString::new("{00000000-0000-0000-0000-000000000000}").map_err(|e| e.to_string())?;
+    let callbacks = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: ptr::null_mut(),
+    };
+    let cases: [(&str, &CString, fmi2Type, *const fmi2CallbackFunctions); 3] = [
+        ("a wrong GUID", &wrong, fmi2Type::CoSimulation, &callbacks),
+        ("Model Exchange", &guid, fmi2Type::ModelExchange, &callbacks),
+        ("NULL callbacks", &guid, fmi2Type::CoSimulation, ptr::null()),
+    ];
+    for (what, guid, kind, functions) in cases {
+        // SAFETY: every pointer is a live NUL-terminated string or NULL where the check wants it;
+        // the FMU must not keep `functions` beyond the call.
+        let c = unsafe {
+            (f.fmi2Instantiate)(
+                name.as_ptr(),
+                kind,
+                guid.as_ptr(),
+                ptr::null(),
+                functions,
+                0,
+                0,
+            )
+        };
+        if !c.is_null() {
+            // SAFETY: c is a live instance this check just received.
+            unsafe { (f.fmi2FreeInstance)(c) };
+            return Err(format!("fmi2Instantiate accepted {what}"));
+        }
+    }
+    Ok(())
+}
+
+/// Every call outside its allowed states is an error, and a full life cycle works.
+pub fn check_state_machine(subject: &Subject, spec: &Spec) -> Result<(), String> {
+    let output = subject.vr(spec.output)?;
+    let mut instance = subject.instantiate("state-machine")?;
+    let mut value = [0.0];
+    expect_error(
+        "fmi2DoStep in instantiated",
+        instance.do_step(0.0, 0.01, false),
+        &instance,
+    )?;
+    revive(subject, spec, &mut instance, "fmi2DoStep in instantiated")?;
+    instance.reset().map_err(|e| e.to_string())?;
+    expect_error(
+        "fmi2GetReal in instantiated",
+        instance.get_real(&[output], &mut value),
+        &instance,
+    )?;
+    instance.reset().map_err(|e| e.to_string())?;
+    expect_error(
+        "fmi2ExitInitializationMode in instantiated",
+        instance.exit_initialization_mode(),
+        &instance,
+    )?;
+    instance.reset().map_err(|e| e.to_string())?;
+    expect_error(
+        "fmi2Terminate in instantiated",
+        instance.terminate(),
+        &instance,
+    )?;
+    instance.reset().map_err(|e| e.to_string())?;
+    instance
+        .enter_initialization_mode()
+        .map_err(|e| e.to_string())?;
+    expect_error(
+        "fmi2SetupExperiment in initializationMode",
+        instance.setup_experiment(None, 0.0, None),
+        &instance,
+    )?;
+    instance.reset().map_err(|e| e.to_string())?;
+    instance
+        .enter_initialization_mode()
+        .map_err(|e| e.to_string())?;
+    expect_error(
+        "fmi2EnterInitializationMode twice",
+        instance.enter_initialization_mode(),
+        &instance,
+    )?;
+    instance.reset().map_err(|e| e.to_string())?;
+    instance
+        .enter_initialization_mode()
+        .map_err(|e| e.to_string())?;
+    expect_error(
+        "fmi2DoStep in initializationMode",
+        instance.do_step(0.0, 0.01, false),
+        &instance,
+    )?;
+
+    // A full life cycle: run, terminate, read in terminated, no more steps, reset, run again.
+    revive(subject, spec, &mut instance, "a full life cycle")?;
+    instance.terminate().map_err(|e| e.to_string())?;
+    instance
+        .get_real(&[output], &mut value)
+        .map_err(|e| e.to_string())?;
+    expect_error(
+        "fmi2DoStep in terminated",
+        instance.do_step(0.03, 0.01, false),
+        &instance,
+    )?;
+    revive(subject, spec, &mut instance, "fmi2DoStep in terminated")?;
+    expect_error(
+        "fmi2CancelStep without a step in progress",
+        instance.cancel_step(),
+        &instance,
+    )?;
+    revive(subject, spec, &mut instance, "fmi2CancelStep")?;
+    Ok(())
+}
+
+/// One misuse of an initialized instance that has taken a few steps.
+type Misuse = fn(&Subject, &Spec, &mut Instance) -> Result<(), FmiError>;
+
+fn misuses() -> Vec<(&'static str, Misuse)> {
+    vec![
+        (
+            "a communication point that is not the FMU's time",
+            |_, _, i| i.do_step(0.5, 0.01, false),
+        ),
+        ("a zero step", |_, _, i| i.do_step(0.03, 0.0, false)),
+        ("a negative step", |_, _, i| i.do_step(0.03, -0.01, false)),
+        ("a NaN step", |_, _, i| i.do_step(0.03, f64::NAN, false)),
+        ("a NaN communication point", |_, _, i| {
+            i.do_step(f64::NAN, 0.01, false)
+        }),
+        ("a step past the stop time", |_, _, i| {
+            i.do_step(0.03, 5.0, false)
+        }),
+        ("setting an unknown value reference", |_, _, i| {
+            i.set_real(&[999_999], &[1.0])
+        }),
+        ("getting an unknown value reference", |_, _, i| {
+            i.get_real(&[999_999], &mut [0.0])
+        }),
+        ("getting an unknown Integer", |_, _, i| {
+            i.get_integer(&[999_999], &mut [0])
+        }),
+        ("getting an unknown Boolean", |_, _, i| {
+            i.get_boolean(&[999_999], &mut [false])
+        }),
+        ("getting an unknown String", |_, _, i| {
+            i.get_string(&[999_999], &mut [String::new()])
+        }),
+        ("a NaN input", |s, spec, i| {
+            i.set_real(&[vr(s, spec.input)], &[f64::NAN])
+        }),
+        ("an infinite input", |s, spec, i| {
+            i.set_real(&[vr(s, spec.input)], &[f64::INFINITY])
+        }),
+        ("setting a calculated output", |s, spec, i| {
+            i.set_real(&[vr(s, spec.calculated_output)], &[0.25])
+        }),
+        (
+            "setting a fixed parameter after initialization",
+            |s, spec, i| i.set_real(&[vr(s, spec.fixed_parameter)], &[0.5]),
+        ),
+        ("a batch whose second entry is unknown", |s, spec, i| {
+            i.set_real(&[vr(s, spec.input), 999_999], &[0.123, 1.0])
+        }),
+        ("deserializing garbage", |_, _, i| {
+            i.deserialize_fmu_state(&[7u8; 200]).map(|_| ())
+        }),
+        ("deserializing an empty buffer", |_, _, i| {
+            i.deserialize_fmu_state(&[]).map(|_| ())
+        }),
+        ("a directional derivative", |s, spec, i| {
+            let (o, n) = (vr(s, spec.output), vr(s, spec.input));
+            i.get_directional_derivative(&[o], &[n], &[1.0], &mut [0.0])
+        }),
+        ("NULL value references with nvr = 1", |_, _, i| {
+            raw_status(i, RawMisuse::NullVr)
+        }),
+        ("a NULL value array with nvr = 1", |_, _, i| {
+            raw_status(i, RawMisuse::NullValues)
+        }),
+        ("a NULL FMU state to restore", |_, _, i| {
+            raw_status(i, RawMisuse::NullState)
+        }),
+        ("a foreign FMU state pointer", |_, _, i| {
+            raw_status(i, RawMisuse::ForeignState)
+        }),
+        ("a serialization buffer of the wrong size", |_, _, i| {
+            raw_status(i, RawMisuse::WrongSize)
+        }),
+    ]
+}
+
+/// A value reference the checks already resolved once (spec names are validated up front).
+fn vr(subject: &Subject, name: &str) -> u32 {
+    subject.vr(name).unwrap_or(u32::MAX)
+}
+
+#[derive(Clone, Copy)]
+enum RawMisuse {
+    NullVr,
+    NullValues,
+    NullState,
+    ForeignState,
+    WrongSize,
+}
+
+/// Raw C calls the safe API cannot express, mapped to the importer's error type through a
+/// harmless safe call that reports the status the raw call left (`fmi2Error` puts the instance
+/// in the error state, where `fmi2DoStep` is refused again).
+fn raw_status(instance: &mut Instance, misuse: RawMisuse) -> Result<(), FmiError> {
+    let (c, f) = instance.raw();
+    let status = match misuse {
+        // SAFETY: vr is NULL on purpose with nvr = 1; value points at one writable double.
+        RawMisuse::NullVr => unsafe { (f.fmi2GetReal)(c, ptr::null(), 1, &mut 0.0) },
+        RawMisuse::NullValues => {
+            let vr = 0u32;
+            // SAFETY: value is NULL on purpose; vr points at one value reference.
+            unsafe { (f.fmi2SetReal)(c, &vr, 1, ptr::null()) }
+        }
+        // SAFETY: a NULL state on purpose.
+        RawMisuse::NullState => unsafe { (f.fmi2SetFMUstate)(c, ptr::null_mut()) },
+        RawMisuse::ForeignState => {
+            let mut not_a_state = [0u64; 32];
+            // SAFETY: the pointer is to readable memory the FMU did not allocate: it must be
+            // refused without being dereferenced as a state.
+            unsafe { (f.fmi2SetFMUstate)(c, not_a_state.as_mut_ptr().cast()) }
+        }
+        RawMisuse::WrongSize => {
+            let mut state: fmi2FMUstate = ptr::null_mut();
+            // SAFETY: a writable state slot.
+            let got = unsafe { (f.fmi2GetFMUstate)(c, &mut state) };
+            if got != fmi2Status::OK {
+                got
+            } else {
+                let mut size = 0usize;
+                // SAFETY: state was just created by this instance; size is writable.
+                unsafe { (f.fmi2SerializedFMUstateSize)(c, state, &mut size) };
+                let mut buffer = vec![0 as fmi2Byte; size + 16];
+                // SAFETY: the buffer has size + 16 bytes; we announce size + 1, which is wrong.
+                let status =
+                    unsafe { (f.fmi2SerializeFMUstate)(c, state, buffer.as_mut_ptr(), size + 1) };
+                // SAFETY: state belongs to this instance; freeing is allowed in the error state.
+                unsafe { (f.fmi2FreeFMUstate)(c, &mut state) };
+                status
+            }
+        }
+    };
+    if status != fmi2Status::Error {
+        // Anything but fmi2Error fails the check (reported as "the call succeeded").
+        return Ok(());
+    }
+    // The safe API cannot wrap a raw status: surface the error state the raw call left through
+    // a safe call that the error state refuses.
+    instance.do_step(0.0, 1.0, false)
+}
+
+/// Every misuse of [`misuses`] is an `fmi2Error`, leaves the output as it was, and the instance
+/// runs again after `fmi2Reset`.
+pub fn check_misuse(subject: &Subject, spec: &Spec) -> Result<(), String> {
+    for name in [
+        spec.input,
+        spec.output,
+        spec.calculated_output,
+        spec.fixed_parameter,
+    ] {
+        subject.vr(name)?;
+    }
+    for (what, misuse) in misuses() {
+        let mut instance = subject.initialized("misuse", Some(1.0), &[])?;
+        run(subject, spec, &mut instance, 0.0, 0.01, 3).map_err(|e| format!("{what}: {e}"))?;
+        let before = get(subject, &mut instance, spec.output)?;
+        let input_before = get(subject, &mut instance, spec.input)?;
+        expect_error(what, misuse(subject, spec, &mut instance), &instance)?;
+        let after = get(subject, &mut instance, spec.output)?;
+        let input_after = get(subject, &mut instance, spec.input)?;
+        if after.to_bits() != before.to_bits() || input_after.to_bits() != input_before.to_bits() {
+            return Err(format!(
+                "{what}: the data changed ({} {before} -> {after}, {} {input_before} -> {input_after})",
+                spec.output, spec.input
+            ));
+        }
+        revive(subject, spec, &mut instance, what)?;
+    }
+    Ok(())
+}
+
+/// A parameter value the model cannot work with is refused at `fmi2ExitInitializationMode`.
+pub fn check_invalid_parameter(subject: &Subject, spec: &Spec) -> Result<(), String> {
+    let mut instance = subject.instantiate("invalid-parameter")?;
+    instance
+        .set_real(&[subject.vr(spec.fixed_parameter)?], &[spec.invalid_value])
+        .map_err(|e| e.to_string())?;
+    instance
+        .enter_initialization_mode()
+        .map_err(|e| e.to_string())?;
+    expect_error(
+        &format!("{} = {}", spec.fixed_parameter, spec.invalid_value),
+        instance.exit_initialization_mode(),
+        &instance,
+    )?;
+    let message = instance.last_logged_message().unwrap_or_default();
+    if !message.contains(spec.fixed_parameter) {
+        return Err(format!(
+            "the refusal does not name {}: {message}",
+            spec.fixed_parameter
+        ));
+    }
+    revive(subject, spec, &mut instance, "an invalid parameter")
+}
+
+/// Runs the subject on one thread per parameter set, concurrently; returns each output
+/// trajectory (n steps of h with the spec's input).
+pub fn run_on_threads(
+    subject: &Subject,
+    spec: &Spec,
+    parameter_sets: &[Vec<(&'static str, f64)>],
+    h: f64,
+    n: usize,
+) -> Result<Vec<Vec<f64>>, String> {
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = parameter_sets
+            .iter()
+            .enumerate()
+            .map(|(k, parameters)| {
+                scope.spawn(move || {
+                    let mut instance =
+                        subject.initialized(&format!("thread-{k}"), None, parameters)?;
+                    run(subject, spec, &mut instance, 0.0, h, n)
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().map_err(|_| "a thread panicked".to_string())?)
+            .collect()
+    })
+}
+
+/// Get/set FMU state and serialize/deserialize give bit-identical continuations.
+pub fn check_fmu_state(subject: &Subject, spec: &Spec) -> Result<(), String> {
+    let mut instance = subject.initialized("fmu-state", None, &[])?;
+    let h = 0.01;
+    run(subject, spec, &mut instance, 0.0, h, 20)?;
+    let state = instance.get_fmu_state().map_err(|e| e.to_string())?;
+    let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+    let first = bits(run(subject, spec, &mut instance, 20.0 * h, h, 30)?);
+    instance.set_fmu_state(&state).map_err(|e| e.to_string())?;
+    if bits(run(subject, spec, &mut instance, 20.0 * h, h, 30)?) != first {
+        return Err("fmi2SetFMUstate: the continuation differs".to_string());
+    }
+    let bytes = instance
+        .serialize_fmu_state(&state)
+        .map_err(|e| e.to_string())?;
+    let restored = instance
+        .deserialize_fmu_state(&bytes)
+        .map_err(|e| e.to_string())?;
+    instance
+        .set_fmu_state(&restored)
+        .map_err(|e| e.to_string())?;
+    if bits(run(subject, spec, &mut instance, 20.0 * h, h, 30)?) != first {
+        return Err("fmi2DeSerializeFMUstate: the continuation differs".to_string());
+    }
+    // A corrupted copy is refused and restores nothing.
+    let mut corrupt = bytes.clone();
+    let middle = corrupt.len() / 2;
+    corrupt[middle] ^= 0x10;
+    expect_error(
+        "a corrupted serialized state",
+        instance.deserialize_fmu_state(&corrupt),
+        &instance,
+    )?;
+    instance.free_fmu_state(state).map_err(|e| e.to_string())?;
+    instance
+        .free_fmu_state(restored)
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Environment variables of the cross-process check.
+const CHILD_STATE: &str = "FMU_CONFORMANCE_CHILD_STATE";
+const CHILD_OUTPUT: &str = "FMU_CONFORMANCE_CHILD_OUTPUT";
+const CROSS_H: f64 = 0.01;
+const CROSS_SPLIT: usize = 25;
+const CROSS_AFTER: usize = 25;
+
+/// The parent side of the cross-process check: runs, serializes the state at step
+/// `CROSS_SPLIT`, has a child process (the test binary itself, running `child_test`) restore it
+/// and continue, and compares the child's outputs with its own continuation bit for bit.
+pub fn check_state_across_processes(
+    subject: &Subject,
+    spec: &Spec,
+    child_test: &str,
+) -> Result<(), String> {
+    let mut instance = subject.initialized("parent", None, &[])?;
+    run(subject, spec, &mut instance, 0.0, CROSS_H, CROSS_SPLIT)?;
+    let state = instance.get_fmu_state().map_err(|e| e.to_string())?;
+    let bytes = instance
+        .serialize_fmu_state(&state)
+        .map_err(|e| e.to_string())?;
+    let expected = run(
+        subject,
+        spec,
+        &mut instance,
+        CROSS_SPLIT as f64 * CROSS_H,
+        CROSS_H,
+        CROSS_AFTER,
+    )?;
+
+    let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let (state_file, output_file) = (dir.path().join("state.bin"), dir.path().join("out.txt"));
+    std::fs::write(&state_file, &bytes).map_err(|e| e.to_string())?;
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let status = std::process::Command::new(exe)
+        .args([
+            child_test,
+            "--exact",
+            "--ignored",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env(CHILD_STATE, &state_file)
+        .env(CHILD_OUTPUT, &output_file)
+        // The child's own test summary would read like ours: keep only its errors.
+        .stdout(std::process::Stdio::null())
+        .status()
+        .map_err(|e| format!("starting the child process: {e}"))?;
+    if !status.success() {
+        return Err(format!("the child process failed ({status})"));
+    }
+    let text = std::fs::read_to_string(&output_file).map_err(|e| format!("child output: {e}"))?;
+    let child: Vec<u64> = text
+        .split_whitespace()
+        .map(|w| w.parse::<u64>().map_err(|e| e.to_string()))
+        .collect::<Result<_, _>>()?;
+    let parent: Vec<u64> = expected.into_iter().map(f64::to_bits).collect();
+    if child != parent {
+        return Err(format!(
+            "the state restored in another process continues differently: {} of {} outputs differ",
+            child.iter().zip(&parent).filter(|(a, b)| a != b).count()
+                + child.len().abs_diff(parent.len()),
+            parent.len()
+        ));
+    }
+    Ok(())
+}
+
+/// The child side: when started by [`check_state_across_processes`], restores the state and
+/// writes its continuation; otherwise (a plain `--ignored` run) does nothing and says so.
+pub fn state_across_processes_child(subject: &Subject, spec: &Spec) -> Result<(), String> {
+    let (Ok(state_file), Ok(output_file)) =
+        (std::env::var(CHILD_STATE), std::env::var(CHILD_OUTPUT))
+    else {
+        return Ok(());
+    };
+    let bytes = std::fs::read(&state_file).map_err(|e| e.to_string())?;
+    let mut instance = subject.initialized("child", None, &[])?;
+    let state = instance
+        .deserialize_fmu_state(&bytes)
+        .map_err(|e| e.to_string())?;
+    instance.set_fmu_state(&state).map_err(|e| e.to_string())?;
+    let outputs = run(
+        subject,
+        spec,
+        &mut instance,
+        CROSS_SPLIT as f64 * CROSS_H,
+        CROSS_H,
+        CROSS_AFTER,
+    )?;
+    let text: Vec<String> = outputs.iter().map(|v| v.to_bits().to_string()).collect();
+    std::fs::write(&output_file, text.join(" ")).map_err(|e| e.to_string())
+}

@@ -1,0 +1,102 @@
+//! The FISC shared library through the C ABI (loaded with libloading by the importer): the
+//! state machine, every misuse, instances on threads, FMU state in and across processes.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use fmi_export::Model;
+use fmu_conformance::{Spec, Subject};
+use fmu_controller::FiscFmu;
+use fmu_controller::presets::PresetValue;
+
+/// x[1] held off its reference makes the integral state, sigma and u move every step.
+const SPEC: Spec = Spec {
+    input: "x[1]",
+    input_value: 0.1,
+    output: "u1",
+    calculated_output: "sigma_h",
+    fixed_parameter: "T1",
+    invalid_value: 0.0,
+};
+
+fn subject() -> Subject {
+    let xml = fmi_export::describe::model_description::<FiscFmu>()
+        .unwrap()
+        .to_xml();
+    Subject::from_cargo_build("fisc_fmu", &xml).unwrap()
+}
+
+#[test]
+fn instantiate_refuses_wrong_guid_model_exchange_and_null_callbacks() {
+    fmu_conformance::check_instantiate_refusals(&subject()).unwrap();
+}
+
+#[test]
+fn the_state_machine_refuses_calls_in_the_wrong_state() {
+    fmu_conformance::check_state_machine(&subject(), &SPEC).unwrap();
+}
+
+#[test]
+fn every_misuse_is_an_error_and_the_instance_survives_reset() {
+    fmu_conformance::check_misuse(&subject(), &SPEC).unwrap();
+}
+
+#[test]
+fn a_bad_parameter_is_refused_at_initialization() {
+    fmu_conformance::check_invalid_parameter(&subject(), &SPEC).unwrap();
+}
+
+#[test]
+fn fmu_state_gives_bit_identical_continuations() {
+    fmu_conformance::check_fmu_state(&subject(), &SPEC).unwrap();
+}
+
+#[test]
+fn serialized_state_restores_in_another_process() {
+    fmu_conformance::check_state_across_processes(&subject(), &SPEC, "child_process_continuation")
+        .unwrap();
+}
+
+/// Run by `serialized_state_restores_in_another_process` in a child process.
+#[test]
+#[ignore = "started by serialized_state_restores_in_another_process"]
+fn child_process_continuation() {
+    fmu_conformance::state_across_processes_child(&subject(), &SPEC).unwrap();
+}
+
+/// Two controllers with different gains, on two threads at once, each give what the model gives
+/// in process with its parameters, bit for bit.
+#[test]
+fn instances_on_two_threads_are_independent_and_correct() {
+    let (h, n) = (0.001, 2000);
+    let sets = vec![
+        vec![("W_h", 1.0), ("Phi_h", 0.09)],
+        vec![("W_h", 2.0), ("Phi_h", 0.2)],
+    ];
+    let subject = subject();
+    let runs = fmu_conformance::run_on_threads(&subject, &SPEC, &sets, h, n).unwrap();
+    assert_ne!(
+        runs[0], runs[1],
+        "different parameters must give different trajectories"
+    );
+    for (set, run) in sets.iter().zip(&runs) {
+        let mut model = FiscFmu::new();
+        for (name, value) in set {
+            model.set_by_name(name, PresetValue::Real(*value)).unwrap();
+        }
+        model.validate().unwrap();
+        model.initialize(0.0).unwrap();
+        let mut expected = Vec::new();
+        for k in 0..n {
+            model
+                .set_by_name(SPEC.input, PresetValue::Real(SPEC.input_value))
+                .unwrap();
+            model.do_step(k as f64 * h, h).unwrap();
+            model.compute_outputs();
+            expected.push(model.outputs().hs.limited);
+        }
+        let same = run
+            .iter()
+            .zip(&expected)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "{set:?}: the FMU differs from the model");
+    }
+}
