@@ -112,11 +112,21 @@ pub fn fmus() -> Result<Vec<PathBuf>, String> {
             .join("target")
             .join("release")
             .join(library_file_name(spec.library, ext));
-        let binary = fs::read(&library).map_err(|e| format!("reading {}: {e}", library.display()))?;
+        let binary =
+            fs::read(&library).map_err(|e| format!("reading {}: {e}", library.display()))?;
         let mut entries: Vec<(String, Vec<u8>)> = vec![
-            ("modelDescription.xml".to_string(), (spec.model_description)()?.into_bytes()),
-            (format!("binaries/{platform}/{}.{ext}", spec.identifier), binary),
-            ("documentation/index.html".to_string(), (spec.documentation)().into_bytes()),
+            (
+                "modelDescription.xml".to_string(),
+                (spec.model_description)()?.into_bytes(),
+            ),
+            (
+                format!("binaries/{platform}/{}.{ext}", spec.identifier),
+                binary,
+            ),
+            (
+                "documentation/index.html".to_string(),
+                (spec.documentation)().into_bytes(),
+            ),
         ];
         if let Some(dir) = spec.resources_dir {
             entries.extend(resource_entries(&root.join(dir))?);
@@ -161,6 +171,7 @@ fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
         zip.write_all(bytes)
             .map_err(|e| format!("{}: writing {name}: {e}", path.display()))?;
     }
-    zip.finish().map_err(|e| format!("{}: {e}", path.display()))?;
+    zip.finish()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(())
 }

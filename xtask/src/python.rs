@@ -27,14 +27,24 @@ pub fn ensure_venv() -> Result<Venv, String> {
         .map_err(|e| format!("reading {}: {e}", requirements.display()))?;
     let stamp = dir.join(".installed-requirements");
     let venv = Venv { dir: dir.clone() };
-    if fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) && venv.python().exists() {
+    if fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) && venv.python().exists()
+    {
         return Ok(venv);
     }
     if !venv.python().exists() {
         let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".to_string());
         run(Command::new(python).arg("-m").arg("venv").arg(&dir))?;
     }
-    run(Command::new(venv.python()).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"]).arg(&requirements))?;
+    run(Command::new(venv.python())
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+            "-r",
+        ])
+        .arg(&requirements))?;
     ensure_system_libraries()?;
     fs::write(&stamp, wanted).map_err(|e| format!("writing {}: {e}", stamp.display()))?;
     Ok(venv)
@@ -50,14 +60,20 @@ fn ensure_system_libraries() -> Result<(), String> {
     if have_tbb {
         return Ok(());
     }
-    let is_root = Command::new("id").arg("-u").output().is_ok_and(|o| o.stdout.starts_with(b"0"));
+    let is_root = Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| o.stdout.starts_with(b"0"));
     if is_root && Path::new("/usr/bin/apt-get").exists() {
         run(Command::new("sh").args([
             "-c",
             "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libtbb12",
         ]))
     } else {
-        Err("ecospy needs the oneTBB runtime: install Debian's libtbb12 (apt-get install libtbb12)".to_string())
+        Err(
+            "ecospy needs the oneTBB runtime: install Debian's libtbb12 (apt-get install libtbb12)"
+                .to_string(),
+        )
     }
 }
 

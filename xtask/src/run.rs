@@ -53,7 +53,8 @@ pub fn demo(extra: &[String]) -> Result<(), String> {
         "out/step.json",
     ];
     args.extend(extra.iter().map(String::as_str));
-    std::fs::create_dir_all(workspace_root().join("out")).map_err(|e| format!("creating out/: {e}"))?;
+    std::fs::create_dir_all(workspace_root().join("out"))
+        .map_err(|e| format!("creating out/: {e}"))?;
     cargo(&args)
 }
 
@@ -61,7 +62,15 @@ pub fn demo(extra: &[String]) -> Result<(), String> {
 pub fn test(options: &[String]) -> Result<(), String> {
     let skip_python = options.iter().any(|o| o == "--skip-python");
     cargo(&["fmt", "--all", "--", "--check"])?;
-    cargo(&["clippy", "--workspace", "--all-targets", "--release", "--", "-D", "warnings"])?;
+    cargo(&[
+        "clippy",
+        "--workspace",
+        "--all-targets",
+        "--release",
+        "--",
+        "-D",
+        "warnings",
+    ])?;
     package::fmus()?;
     let venv = if skip_python {
         None

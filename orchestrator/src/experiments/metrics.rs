@@ -42,9 +42,18 @@ pub struct AxisSamples<'a> {
 
 /// Computes the metrics of one axis.
 pub fn axis_metrics(s: &AxisSamples<'_>) -> AxisMetrics {
-    let n = s.time.len().min(s.output.len()).min(s.reference.len()).min(s.control.len());
-    let (time, output, reference, control) =
-        (&s.time[..n], &s.output[..n], &s.reference[..n], &s.control[..n]);
+    let n = s
+        .time
+        .len()
+        .min(s.output.len())
+        .min(s.reference.len())
+        .min(s.control.len());
+    let (time, output, reference, control) = (
+        &s.time[..n],
+        &s.output[..n],
+        &s.reference[..n],
+        &s.control[..n],
+    );
     let error: Vec<f64> = output.iter().zip(reference).map(|(y, r)| y - r).collect();
     let (overshoot, rise, settling) = match (s.step_target, output.first()) {
         (Some(target), Some(&initial)) if target != initial => {
@@ -94,7 +103,11 @@ pub fn axis_metrics(s: &AxisSamples<'_>) -> AxisMetrics {
         settling_time: settling,
         steady_state_error,
         iae,
-        control_tv_per_second: if duration > 0.0 { variation / duration } else { 0.0 },
+        control_tv_per_second: if duration > 0.0 {
+            variation / duration
+        } else {
+            0.0
+        },
     }
 }
 
@@ -192,7 +205,10 @@ mod tests {
             step_target: Some(1.0),
         });
         let expected = 100.0 * (-zeta * std::f64::consts::PI / (1.0 - zeta * zeta).sqrt()).exp();
-        assert!((m.overshoot_percent.unwrap() - expected).abs() < 1e-3, "{m:?}");
+        assert!(
+            (m.overshoot_percent.unwrap() - expected).abs() < 1e-3,
+            "{m:?}"
+        );
         // 2 % settling of an underdamped second-order system: about 4/(zeta wn) = 4 s.
         let ts = m.settling_time.unwrap();
         assert!((3.0..4.5).contains(&ts), "{ts}");
@@ -206,7 +222,9 @@ mod tests {
         let time: Vec<f64> = (0..=100).map(|k| k as f64 * 0.01).collect();
         let y = vec![0.0; time.len()];
         let r = vec![2.0; time.len()];
-        let u: Vec<f64> = (0..time.len()).map(|k| if k % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let u: Vec<f64> = (0..time.len())
+            .map(|k| if k % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
         let m = axis_metrics(&AxisSamples {
             axis: "x",
             time: &time,

@@ -31,12 +31,23 @@ const PANELS: [Panel; 6] = [
         unit: "rad",
         series: &[("plant.x[5]", "phi"), ("controller.phi_ref", "phi_ref")],
     },
-    Panel { title: "(c) control u1", unit: "MU", series: &[("controller.u1", "u1")] },
-    Panel { title: "(d) control u2", unit: "MU", series: &[("controller.u2", "u2")] },
+    Panel {
+        title: "(c) control u1",
+        unit: "MU",
+        series: &[("controller.u1", "u1")],
+    },
+    Panel {
+        title: "(d) control u2",
+        unit: "MU",
+        series: &[("controller.u2", "u2")],
+    },
     Panel {
         title: "(e) sliding variables",
         unit: "",
-        series: &[("controller.sigma_h", "sigma_h"), ("controller.sigma_v", "sigma_v")],
+        series: &[
+            ("controller.sigma_h", "sigma_h"),
+            ("controller.sigma_v", "sigma_v"),
+        ],
     },
     Panel {
         title: "(f) identifier estimates",
@@ -73,10 +84,15 @@ pub fn write_png(path: &Path, title: &str, columns: &Columns<'_>) -> Result<(), 
     let err = |e: &dyn std::fmt::Display| format!("plotting {}: {e}", path.display());
     let root = BitMapBackend::new(path, (1600, 1200)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
-    let root = root.titled(title, ("sans-serif", 26)).map_err(|e| err(&e))?;
+    let root = root
+        .titled(title, ("sans-serif", 26))
+        .map_err(|e| err(&e))?;
     let areas = root.split_evenly((3, 2));
     let stride = time.len().div_ceil(MAX_POINTS).max(1);
-    let (t0, t1) = (time.first().copied().unwrap_or(0.0), time.last().copied().unwrap_or(1.0));
+    let (t0, t1) = (
+        time.first().copied().unwrap_or(0.0),
+        time.last().copied().unwrap_or(1.0),
+    );
     for (panel, area) in PANELS.iter().zip(areas.iter()) {
         let series: Vec<(&str, &[f64])> = panel
             .series
@@ -113,12 +129,18 @@ pub fn write_png(path: &Path, title: &str, columns: &Columns<'_>) -> Result<(), 
             .map_err(|e| err(&e))?;
         for (i, (legend, values)) in series.iter().enumerate() {
             let color = Palette99::pick(i).to_rgba();
-            let points = time.iter().zip(values.iter()).step_by(stride).map(|(t, v)| (*t, *v));
+            let points = time
+                .iter()
+                .zip(values.iter())
+                .step_by(stride)
+                .map(|(t, v)| (*t, *v));
             chart
                 .draw_series(LineSeries::new(points, color.stroke_width(2)))
                 .map_err(|e| err(&e))?
                 .label(*legend)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                });
         }
         chart
             .configure_series_labels()

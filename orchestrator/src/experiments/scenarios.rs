@@ -81,7 +81,11 @@ fn in_disturbance_window(t: f64) -> bool {
     (DISTURBANCE_START..=DISTURBANCE_END).contains(&t)
 }
 fn disturbance_step(t: f64) -> f64 {
-    if in_disturbance_window(t) { DISTURBANCE } else { 0.0 }
+    if in_disturbance_window(t) {
+        DISTURBANCE
+    } else {
+        0.0
+    }
 }
 fn disturbance_sine(t: f64) -> f64 {
     if in_disturbance_window(t) {
@@ -173,7 +177,12 @@ mod tests {
         let s = scenario("track-sine").unwrap();
         let h = 1e-5;
         for &t in &[0.0, 3.3, 7.1, 12.5] {
-            for (f, df) in [("psi_ref", "dpsi_ref"), ("dpsi_ref", "ddpsi_ref"), ("phi_ref", "dphi_ref"), ("dphi_ref", "ddphi_ref")] {
+            for (f, df) in [
+                ("psi_ref", "dpsi_ref"),
+                ("dpsi_ref", "ddpsi_ref"),
+                ("phi_ref", "dphi_ref"),
+                ("dphi_ref", "ddphi_ref"),
+            ] {
                 let fd = (s.value(f, t + h) - s.value(f, t - h)) / (2.0 * h);
                 assert!((fd - s.value(df, t)).abs() < 1e-8, "{df} at {t}");
             }

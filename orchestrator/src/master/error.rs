@@ -1,0 +1,94 @@
+//! Errors of the master.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use crate::system::SystemError;
+
+use super::csv_input::CsvError;
+use super::unit::UnitError;
+
+/// An error of the master: invalid settings or signals before the run, a unit's failure during it.
+#[derive(Debug)]
+pub enum MasterError {
+    /// Step size, times or output interval that do not make a run.
+    InvalidSettings(String),
+    /// A signal or recording name that matches nothing, a signal for a connected input, ...
+    InvalidSignal(String),
+    /// The number of units does not match the number of components.
+    UnitCount { components: usize, units: usize },
+    /// A unit failed: which component, which FMI call, at which time.
+    Unit {
+        component: String,
+        call: &'static str,
+        time: f64,
+        source: UnitError,
+    },
+    /// A CSV input file.
+    Csv(CsvError),
+    /// Writing results.
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// The system cannot run under the chosen algorithm (an algebraic loop under Gauss-Seidel).
+    System(SystemError),
+    /// A worker thread of the threaded Jacobi master panicked.
+    WorkerPanicked { component: String },
+}
+
+impl MasterError {
+    /// A unit failure (kept out of line: it is built on the error path only).
+    #[cold]
+    pub(crate) fn unit(component: &str, call: &'static str, time: f64, source: UnitError) -> Self {
+        Self::Unit {
+            component: component.to_string(),
+            call,
+            time,
+            source,
+        }
+    }
+}
+
+impl fmt::Display for MasterError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::InvalidSettings(message) => write!(f, "invalid settings: {message}"),
+            Self::InvalidSignal(message) => write!(f, "{message}"),
+            Self::UnitCount { components, units } => write!(
+                f,
+                "the system has {components} components but {units} units were given"
+            ),
+            Self::Unit {
+                component,
+                call,
+                time,
+                source,
+            } => write!(f, "{component}: {call} failed at t = {time}: {source}"),
+            Self::Csv(e) => write!(f, "{e}"),
+            Self::Io { path, source } => write!(f, "{}: {source}", path.display()),
+            Self::System(e) => write!(f, "{e}"),
+            Self::WorkerPanicked { component } => {
+                write!(f, "the worker thread of '{component}' panicked")
+            }
+        }
+    }
+}
+
+impl std::error::Error for MasterError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::Unit { source, .. } => Some(source),
+            Self::Csv(e) => Some(e),
+            Self::System(e) => Some(e),
+            Self::Io { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}
+
+impl From<CsvError> for MasterError {
+    fn from(e: CsvError) -> Self {
+        Self::Csv(e)
+    }
+}

@@ -1,0 +1,68 @@
+//! An FMU instance of the importer is a co-simulation unit.
+//!
+//! Every call maps one to one onto the FMI function; the importer's [`FmiError`] (which names the
+//! instance, the FMU, the function and the FMU's logged message) becomes the [`UnitError`]'s
+//! source. `do_step` passes `noSetFMUStatePriorToCurrentPoint = true`: this master never rolls
+//! back.
+//!
+//! [`FmiError`]: crate::importer::FmiError
+
+use crate::importer::Instance;
+
+use super::unit::{CoSimulationUnit, UnitError};
+
+impl CoSimulationUnit for Instance {
+    fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start_time: f64,
+        stop_time: Option<f64>,
+    ) -> Result<(), UnitError> {
+        Instance::setup_experiment(self, tolerance, start_time, stop_time)
+            .map_err(UnitError::from_error)
+    }
+
+    fn enter_initialization_mode(&mut self) -> Result<(), UnitError> {
+        Instance::enter_initialization_mode(self).map_err(UnitError::from_error)
+    }
+
+    fn exit_initialization_mode(&mut self) -> Result<(), UnitError> {
+        Instance::exit_initialization_mode(self).map_err(UnitError::from_error)
+    }
+
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), UnitError> {
+        Instance::set_real(self, vrs, values).map_err(UnitError::from_error)
+    }
+
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), UnitError> {
+        Instance::get_real(self, vrs, values).map_err(UnitError::from_error)
+    }
+
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), UnitError> {
+        Instance::set_integer(self, vrs, values).map_err(UnitError::from_error)
+    }
+
+    fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Result<(), UnitError> {
+        Instance::get_integer(self, vrs, values).map_err(UnitError::from_error)
+    }
+
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), UnitError> {
+        Instance::set_boolean(self, vrs, values).map_err(UnitError::from_error)
+    }
+
+    fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Result<(), UnitError> {
+        Instance::get_boolean(self, vrs, values).map_err(UnitError::from_error)
+    }
+
+    fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Result<(), UnitError> {
+        Instance::set_string(self, vrs, values).map_err(UnitError::from_error)
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), UnitError> {
+        Instance::do_step(self, t, h, true).map_err(UnitError::from_error)
+    }
+
+    fn terminate(&mut self) -> Result<(), UnitError> {
+        Instance::terminate(self).map_err(UnitError::from_error)
+    }
+}

@@ -1,0 +1,85 @@
+//! Fixed-step Gauss-Seidel at the communication point (see [`Algorithm::GaussSeidel`]).
+//!
+//! At each t_k:
+//! 1. signals are evaluated at t_k;
+//! 2. for each component in the order: its inputs whose sources are already evaluated at t_k are
+//!    set (one batch), then its outputs are read into the buffer (one batch);
+//! 3. the inputs whose sources come later in the order are set (one batch per component);
+//! 4. t_k is recorded;
+//! 5. every component steps from t_k with h (in the order).
+//!
+//! For the CE150 system (order plant, controller; the plant has no feedthrough, the controller
+//! has) this is exactly the design note's scheme: get plant x_k; set x_k and the references on
+//! the controller; get u_k; set u_k and the disturbances on the plant; doStep both.
+//!
+//! [`Algorithm::GaussSeidel`]: super::Algorithm::GaussSeidel
+
+use super::buffers::Buffers;
+use super::error::MasterError;
+use super::plan::Plan;
+use super::run::{Recorder, UnitScratch};
+use super::settings::TimeGrid;
+use super::unit::CoSimulationUnit;
+
+/// Steps 2-3: evaluates every component at `t` in the order.
+pub(crate) fn exchange<U: CoSimulationUnit>(
+    units: &mut [U],
+    plan: &Plan,
+    scratch: &mut [UnitScratch],
+    buffers: &mut Buffers,
+    t: f64,
+) -> Result<(), MasterError> {
+    for &c in &plan.order {
+        let (unit, io, values) = (&mut units[c], &plan.units[c], &mut scratch[c]);
+        io.before
+            .set(unit, buffers, &mut values.before)
+            .map_err(|(call, e)| MasterError::unit(&io.name, call, t, e))?;
+        io.outputs
+            .get(unit, buffers)
+            .map_err(|(call, e)| MasterError::unit(&io.name, call, t, e))?;
+    }
+    for &c in &plan.order {
+        let (unit, io, values) = (&mut units[c], &plan.units[c], &mut scratch[c]);
+        io.after
+            .set(unit, buffers, &mut values.after)
+            .map_err(|(call, e)| MasterError::unit(&io.name, call, t, e))?;
+    }
+    Ok(())
+}
+
+/// Step 5.
+pub(crate) fn step_all<U: CoSimulationUnit>(
+    units: &mut [U],
+    plan: &Plan,
+    t: f64,
+    h: f64,
+) -> Result<(), MasterError> {
+    for &c in &plan.order {
+        units[c]
+            .do_step(t, h)
+            .map_err(|e| MasterError::unit(&plan.units[c].name, "fmi2DoStep", t, e))?;
+    }
+    Ok(())
+}
+
+/// The run from t_0 to t_n (after initialization).
+pub(crate) fn run<U: CoSimulationUnit>(
+    units: &mut [U],
+    plan: &Plan,
+    scratch: &mut [UnitScratch],
+    buffers: &mut Buffers,
+    grid: &TimeGrid,
+    recorder: &mut Recorder<'_>,
+) -> Result<(), MasterError> {
+    for k in 0..=grid.steps() {
+        let t = grid.time(k);
+        plan.write_signals(t, buffers);
+        exchange(units, plan, scratch, buffers, t)?;
+        recorder.record(k, t, buffers);
+        if k == grid.steps() {
+            break;
+        }
+        step_all(units, plan, t, grid.step_size(k))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,33 @@
+//! The master: fixed-step co-simulation of a [`ResolvedSystem`](crate::system::ResolvedSystem).
+//!
+//! - [`CoSimulationUnit`]: what is driven: an FMU instance (the importer's
+//!   [`Instance`](crate::importer::Instance) implements it) or any in-process model;
+//! - [`Master`]: initialization, the run ([`Algorithm::GaussSeidel`], the default, or
+//!   [`Algorithm::Jacobi`]), termination; [`TimeGrid`]: the communication points, landing exactly
+//!   on the stop time;
+//! - [`Signals`]: scenario functions and input files ([`CsvInput`]) feeding system inputs;
+//! - [`Results`]: the recorded table, written as CSV.
+//!
+//! The hot loop is flat: names are resolved to value references and buffer slots when the master
+//! is built; per component and step there is one batched set and one batched get per type, into
+//! preallocated arrays; results go into preallocated columns.
+mod buffers;
+pub mod csv_input;
+pub mod error;
+mod fmu_unit;
+pub mod gauss_seidel;
+pub mod jacobi;
+mod plan;
+pub mod results;
+mod run;
+pub mod settings;
+pub mod signals;
+pub mod unit;
+
+pub use csv_input::{CsvError, CsvInput};
+pub use error::MasterError;
+pub use results::Results;
+pub use run::{Master, Progress};
+pub use settings::{Algorithm, MasterSettings, Recording, STEP_COUNT_TOLERANCE, TimeGrid};
+pub use signals::{Signal, Signals, TableSignal};
+pub use unit::{CoSimulationUnit, UnitError};

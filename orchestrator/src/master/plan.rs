@@ -1,0 +1,382 @@
+//! The flat exchange plan: every name resolved, before the run, to value references and slots of
+//! one buffer per type ([`buffers`](super::buffers)): each component's outputs, each system input
+//! and each signal-fed component input has a slot. Nothing in the run allocates, hashes or formats
+//! per step.
+
+use model_description::BaseType;
+
+use crate::system::{ResolvedSystem, Source};
+
+use super::buffers::{Buffers, InputBatch, OutputBatch, Slot};
+use super::error::MasterError;
+use super::settings::Recording;
+use super::signals::{Signal, Signals};
+
+/// What the master does with one component.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct UnitPlan {
+    pub name: String,
+    /// Gauss-Seidel: inputs set before the component's outputs are read.
+    pub before: InputBatch,
+    /// Gauss-Seidel: inputs set after every component has been evaluated.
+    pub after: InputBatch,
+    /// Jacobi: all inputs at once.
+    pub all: InputBatch,
+    pub outputs: OutputBatch,
+}
+
+/// A signal and the slot it writes.
+#[derive(Debug)]
+pub(crate) struct BoundSignal {
+    pub slot: Slot,
+    pub signal: Signal,
+    /// Real targets interpolate tables; Integer and Boolean targets hold.
+    pub interpolate: bool,
+}
+
+/// Everything the hot loop needs.
+#[derive(Debug)]
+pub(crate) struct Plan {
+    pub units: Vec<UnitPlan>,
+    /// Gauss-Seidel order.
+    pub order: Vec<usize>,
+    /// Initial buffer contents (start values of system inputs and signal-fed inputs).
+    pub buffers: Buffers,
+    pub signals: Vec<BoundSignal>,
+    /// Result columns after `time`: name and slot.
+    pub columns: Vec<(String, Slot)>,
+    /// System output name -> name of the column that holds its value.
+    pub aliases: Vec<(String, String)>,
+    /// Things the user should know (e.g. a system input without signal).
+    pub warnings: Vec<String>,
+}
+
+/// What a signal or recording name refers to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Target {
+    SystemInput(usize),
+    SystemOutput(usize),
+    Input { component: usize, port: usize },
+    Output { component: usize, port: usize },
+}
+
+/// Resolves `component.variable`, a system connector name, or (one component) a bare name.
+fn find_target(system: &ResolvedSystem, name: &str) -> Option<Target> {
+    if let Some(i) = system.system_inputs.iter().position(|s| s.name == name) {
+        return Some(Target::SystemInput(i));
+    }
+    if let Some(i) = system.system_outputs.iter().position(|s| s.name == name) {
+        return Some(Target::SystemOutput(i));
+    }
+    let in_component = |component: usize, variable: &str| {
+        let c = &system.components[component];
+        c.input_index(variable)
+            .map(|port| Target::Input { component, port })
+            .or_else(|| {
+                c.output_index(variable)
+                    .map(|port| Target::Output { component, port })
+            })
+    };
+    let by_prefix = system
+        .components
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| {
+            name.len() > c.name.len() + 1
+                && name.starts_with(c.name.as_str())
+                && name.as_bytes()[c.name.len()] == b'.'
+        })
+        .max_by_key(|(_, c)| c.name.len())
+        .and_then(|(i, c)| in_component(i, &name[c.name.len() + 1..]));
+    by_prefix.or_else(|| {
+        if system.components.len() == 1 {
+            in_component(0, name)
+        } else {
+            None
+        }
+    })
+}
+
+fn base_type_of(system: &ResolvedSystem, target: Target) -> BaseType {
+    match target {
+        Target::SystemInput(i) => system.system_inputs[i].base_type,
+        Target::SystemOutput(i) => system.system_outputs[i].base_type,
+        Target::Input { component, port } => system.components[component].inputs[port].base_type,
+        Target::Output { component, port } => system.components[component].outputs[port].base_type,
+    }
+}
+
+impl Plan {
+    pub fn new(
+        system: &ResolvedSystem,
+        signals: Signals,
+        recording: &Recording,
+    ) -> Result<Self, MasterError> {
+        let mut buffers = Buffers::default();
+        let mut warnings = Vec::new();
+
+        // Output ranges, per component, per type.
+        let mut units: Vec<UnitPlan> = Vec::with_capacity(system.components.len());
+        let mut output_slots: Vec<Vec<Option<Slot>>> = Vec::new();
+        for component in &system.components {
+            let ports: Vec<(u32, BaseType)> = component
+                .outputs
+                .iter()
+                .map(|p| (p.value_reference, p.base_type))
+                .collect();
+            let (outputs, slots) = OutputBatch::allocate(&mut buffers, &ports);
+            output_slots.push(slots);
+            units.push(UnitPlan {
+                name: component.name.clone(),
+                outputs,
+                ..UnitPlan::default()
+            });
+        }
+
+        // System inputs.
+        let mut system_input_slots = Vec::with_capacity(system.system_inputs.len());
+        for input in &system.system_inputs {
+            system_input_slots.push(buffers.allocate(input.base_type, input.start.as_ref()));
+        }
+        let source_slot = |source: Source| -> Option<Slot> {
+            match source {
+                Source::Output { component, port } => output_slots[component][port],
+                Source::SystemInput(i) => system_input_slots[i],
+            }
+        };
+
+        // Signals: each to a system input or an unconnected component input.
+        let mut bound: Vec<BoundSignal> = Vec::new();
+        let mut fed_system_inputs = vec![false; system.system_inputs.len()];
+        // (component, port) -> slot of the signal that feeds the (unconnected) input.
+        let mut fed_inputs: Vec<((usize, usize), Slot)> = Vec::new();
+        for (name, signal) in signals.into_entries() {
+            let target = find_target(system, &name).ok_or_else(|| {
+                let inputs: Vec<&str> = system
+                    .system_inputs
+                    .iter()
+                    .map(|s| s.name.as_str())
+                    .collect();
+                MasterError::InvalidSignal(format!(
+                    "signal '{name}' feeds nothing: it is neither a system input ({}) nor \
+                     'component.input'",
+                    if inputs.is_empty() {
+                        "none".to_string()
+                    } else {
+                        inputs.join(", ")
+                    }
+                ))
+            })?;
+            let slot = match target {
+                Target::SystemInput(i) => {
+                    if fed_system_inputs[i] {
+                        return Err(MasterError::InvalidSignal(format!(
+                            "two signals feed system input '{name}'"
+                        )));
+                    }
+                    fed_system_inputs[i] = true;
+                    system_input_slots[i]
+                }
+                Target::Input { component, port } => {
+                    if let Some(connection) = system.connection_into(component, port) {
+                        return Err(MasterError::InvalidSignal(format!(
+                            "signal '{name}': the input is connected to '{}'; a signal can only \
+                             feed a system input or an unconnected input",
+                            system.source_name(connection.source)
+                        )));
+                    }
+                    if fed_inputs.iter().any(|(key, _)| *key == (component, port)) {
+                        return Err(MasterError::InvalidSignal(format!(
+                            "two signals feed input '{name}'"
+                        )));
+                    }
+                    let input = &system.components[component].inputs[port];
+                    let slot = buffers.allocate(input.base_type, input.start.as_ref());
+                    if let Some(slot) = slot {
+                        fed_inputs.push(((component, port), slot));
+                    }
+                    slot
+                }
+                Target::SystemOutput(_) | Target::Output { .. } => {
+                    return Err(MasterError::InvalidSignal(format!(
+                        "signal '{name}' names an output: signals feed inputs"
+                    )));
+                }
+            };
+            let base_type = base_type_of(system, target);
+            let slot = slot.ok_or_else(|| {
+                MasterError::InvalidSignal(format!(
+                    "signal '{name}' feeds a String input: not supported"
+                ))
+            })?;
+            bound.push(BoundSignal {
+                slot,
+                signal,
+                interpolate: base_type == BaseType::Real,
+            });
+        }
+        for (i, input) in system.system_inputs.iter().enumerate() {
+            if !fed_system_inputs[i] {
+                let start = input
+                    .start
+                    .as_ref()
+                    .map_or_else(|| "0 (no start value)".to_string(), |v| v.to_string());
+                warnings.push(format!(
+                    "system input '{}' has no signal: held at {start}",
+                    input.name
+                ));
+            }
+        }
+
+        // Input batches, split for Gauss-Seidel by position in the order.
+        let ordered = system.order_problem.is_none();
+        let mut position = vec![0usize; system.components.len()];
+        for (p, &c) in system.order.iter().enumerate() {
+            position[c] = p;
+        }
+        for (c, component) in system.components.iter().enumerate() {
+            // (value reference, slot, feedthrough, source evaluated before this component)
+            let mut inputs: Vec<(u32, Slot, bool, bool)> = Vec::new();
+            for (p, port) in component.inputs.iter().enumerate() {
+                let (slot, ready) = match system.connection_into(c, p) {
+                    Some(connection) => (
+                        source_slot(connection.source),
+                        match connection.source {
+                            Source::Output {
+                                component: from, ..
+                            } => position[from] < position[c],
+                            Source::SystemInput(_) => true,
+                        },
+                    ),
+                    None => (
+                        fed_inputs
+                            .iter()
+                            .find(|(key, _)| *key == (c, p))
+                            .map(|&(_, slot)| slot),
+                        true,
+                    ),
+                };
+                if let Some(slot) = slot {
+                    inputs.push((port.value_reference, slot, port.feedthrough, ready));
+                }
+            }
+            let all_ready = inputs.iter().all(|&(_, _, _, ready)| ready);
+            let unit = &mut units[c];
+            for &(vr, slot, feedthrough, ready) in &inputs {
+                unit.all.push(vr, slot);
+                // Without a Gauss-Seidel order (a loop, run under Jacobi) the order is the
+                // document order, and inputs fed later are set after the evaluation.
+                if all_ready || (feedthrough && ordered) {
+                    if !ready {
+                        return Err(MasterError::InvalidSettings(format!(
+                            "the Gauss-Seidel order evaluates '{}' before a component that feeds \
+                             one of its feedthrough inputs",
+                            component.name
+                        )));
+                    }
+                    unit.before.push(vr, slot);
+                } else {
+                    unit.after.push(vr, slot);
+                }
+            }
+        }
+
+        // Result columns.
+        let mut columns: Vec<(String, Slot)> = Vec::new();
+        let input_slot = |c: usize, p: usize| -> Option<Slot> {
+            match system.connection_into(c, p) {
+                Some(connection) => source_slot(connection.source),
+                None => fed_inputs
+                    .iter()
+                    .find(|(key, _)| *key == (c, p))
+                    .map(|&(_, slot)| slot),
+            }
+        };
+        match recording {
+            Recording::Default => {
+                for (c, component) in system.components.iter().enumerate() {
+                    let mut entries: Vec<(usize, String, Slot)> = Vec::new();
+                    for (q, port) in component.outputs.iter().enumerate() {
+                        if let Some(slot) = output_slots[c][q] {
+                            entries.push((port.variable_index, port.name.clone(), slot));
+                        }
+                    }
+                    for (p, port) in component.inputs.iter().enumerate() {
+                        let from_component = matches!(
+                            system.connection_into(c, p).map(|k| k.source),
+                            Some(Source::Output { .. })
+                        );
+                        if from_component {
+                            continue;
+                        }
+                        if let Some(slot) = input_slot(c, p) {
+                            entries.push((port.variable_index, port.name.clone(), slot));
+                        }
+                    }
+                    entries.sort_by_key(|(index, _, _)| *index);
+                    columns.extend(
+                        entries
+                            .into_iter()
+                            .map(|(_, name, slot)| (format!("{}.{name}", component.name), slot)),
+                    );
+                }
+            }
+            Recording::Variables(names) => {
+                for name in names {
+                    let target = find_target(system, name).ok_or_else(|| {
+                        MasterError::InvalidSignal(format!(
+                            "cannot record '{name}': no such variable or system connector"
+                        ))
+                    })?;
+                    let slot = match target {
+                        Target::SystemInput(i) => system_input_slots[i],
+                        Target::SystemOutput(i) => source_slot(system.system_outputs[i].source),
+                        Target::Output { component, port } => output_slots[component][port],
+                        Target::Input { component, port } => match input_slot(component, port) {
+                            Some(slot) => Some(slot),
+                            // Never set by the master: it keeps its start value.
+                            None => {
+                                let input = &system.components[component].inputs[port];
+                                buffers.allocate(input.base_type, input.start.as_ref())
+                            }
+                        },
+                    };
+                    let slot = slot.ok_or_else(|| {
+                        MasterError::InvalidSignal(format!(
+                            "cannot record '{name}': String values are not recorded"
+                        ))
+                    })?;
+                    columns.push((name.clone(), slot));
+                }
+            }
+        }
+
+        // System outputs read the column of what feeds them.
+        let mut aliases = Vec::new();
+        for output in &system.system_outputs {
+            if let Some(slot) = source_slot(output.source)
+                && let Some((column, _)) = columns.iter().find(|(_, s)| *s == slot)
+            {
+                aliases.push((output.name.clone(), column.clone()));
+            }
+        }
+
+        Ok(Self {
+            units,
+            order: system.order.clone(),
+            buffers,
+            signals: bound,
+            columns,
+            aliases,
+            warnings,
+        })
+    }
+
+    /// Writes every signal's value at `t` into the buffers.
+    #[inline]
+    pub fn write_signals(&self, t: f64, buffers: &mut Buffers) {
+        for signal in &self.signals {
+            buffers.write(signal.slot, signal.signal.value(t, signal.interpolate));
+        }
+    }
+}

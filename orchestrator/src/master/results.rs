@@ -1,0 +1,192 @@
+//! The results table: `time`, then one column per recorded value (`component.variable`).
+
+use std::io::Write;
+use std::path::Path;
+
+use super::error::MasterError;
+
+/// Recorded values, column by column (all as f64: Booleans as 0/1).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Results {
+    /// `names[0]` is `time`.
+    names: Vec<String>,
+    columns: Vec<Vec<f64>>,
+    /// Other names for columns (system output connectors -> the column of what feeds them).
+    aliases: Vec<(String, usize)>,
+}
+
+impl Results {
+    /// An empty table with these columns (after `time`), with room for `rows` rows.
+    pub fn with_capacity(names: Vec<String>, rows: usize) -> Self {
+        let mut all = Vec::with_capacity(names.len() + 1);
+        all.push("time".to_string());
+        all.extend(names);
+        let columns = all.iter().map(|_| Vec::with_capacity(rows)).collect();
+        Self {
+            names: all,
+            columns,
+            aliases: Vec::new(),
+        }
+    }
+
+    /// Makes `alias` another name of column `column` (ignored if it names a column already).
+    pub fn add_alias(&mut self, alias: &str, column: &str) {
+        if self.names.iter().any(|n| n == alias) {
+            return;
+        }
+        if let Some(index) = self.names.iter().position(|n| n == column) {
+            self.aliases.push((alias.to_string(), index));
+        }
+    }
+
+    /// Appends a row: the time and one value per column (the caller gives them in order).
+    #[inline]
+    pub(crate) fn push_time(&mut self, t: f64) {
+        self.columns[0].push(t);
+    }
+
+    #[inline]
+    pub(crate) fn push(&mut self, column: usize, value: f64) {
+        self.columns[column].push(value);
+    }
+
+    /// Column names, `time` first.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The number of rows.
+    pub fn len(&self) -> usize {
+        self.columns.first().map_or(0, Vec::len)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The time column.
+    pub fn time(&self) -> &[f64] {
+        self.columns.first().map_or(&[], Vec::as_slice)
+    }
+
+    /// A column by name (or alias).
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        let index = self.names.iter().position(|n| n == name).or_else(|| {
+            self.aliases
+                .iter()
+                .find(|(alias, _)| alias == name)
+                .map(|&(_, i)| i)
+        })?;
+        Some(&self.columns[index])
+    }
+
+    /// Renames the columns after `time` (e.g. to drop the `component.` prefix of a one-FMU run).
+    pub fn rename_columns(&mut self, mut rename: impl FnMut(&str) -> String) {
+        for name in self.names.iter_mut().skip(1) {
+            *name = rename(name);
+        }
+    }
+
+    /// Writes the table as CSV: a header row of names, then one row per time; numbers in the
+    /// shortest form that reads back to the same f64.
+    pub fn write_csv(&self, path: &Path) -> Result<(), MasterError> {
+        let io_error = |source| MasterError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let file = std::fs::File::create(path).map_err(io_error)?;
+        let mut writer = std::io::BufWriter::new(file);
+        self.write_csv_to(&mut writer).map_err(io_error)?;
+        writer.flush().map_err(io_error)
+    }
+
+    /// Writes the table as CSV to any writer.
+    pub fn write_csv_to(&self, writer: &mut impl Write) -> std::io::Result<()> {
+        for (j, name) in self.names.iter().enumerate() {
+            if j > 0 {
+                writer.write_all(b",")?;
+            }
+            if name.contains([',', '"', '\n']) {
+                write!(writer, "\"{}\"", name.replace('"', "\"\""))?;
+            } else {
+                writer.write_all(name.as_bytes())?;
+            }
+        }
+        writer.write_all(b"\n")?;
+        for i in 0..self.len() {
+            for (j, column) in self.columns.iter().enumerate() {
+                if j > 0 {
+                    writer.write_all(b",")?;
+                }
+                write_number(writer, column[i])?;
+            }
+            writer.write_all(b"\n")?;
+        }
+        Ok(())
+    }
+}
+
+/// Rust's float formatting is the shortest representation that round-trips; plain notation for
+/// ordinary magnitudes, exponent notation for tiny and huge ones (plain would print hundreds of
+/// digits).
+fn write_number(writer: &mut impl Write, value: f64) -> std::io::Result<()> {
+    let magnitude = value.abs();
+    if value == 0.0 || !value.is_finite() || (1e-5..1e16).contains(&magnitude) {
+        write!(writer, "{value}")
+    } else {
+        write!(writer, "{value:e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_numbers_round_trip_exactly() {
+        let values = [
+            0.1,
+            1.0 / 3.0,
+            -2.5e-7,
+            6.02214076e23,
+            f64::MIN_POSITIVE,
+            -0.0,
+            123456.789,
+            f64::NAN,
+            f64::INFINITY,
+        ];
+        let mut results = Results::with_capacity(vec!["a,b".to_string()], values.len());
+        for (i, v) in values.iter().enumerate() {
+            results.push_time(i as f64);
+            results.push(1, *v);
+        }
+        let mut out = Vec::new();
+        results.write_csv_to(&mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("time,\"a,b\""));
+        for (line, v) in lines.zip(values) {
+            let field = line.split(',').nth(1).unwrap();
+            let back: f64 = field.parse().unwrap();
+            assert!(
+                back.to_bits() == v.to_bits() || (back.is_nan() && v.is_nan()),
+                "{v:e} written as {field}"
+            );
+            assert!(field.len() < 30, "{field}");
+        }
+    }
+
+    #[test]
+    fn columns_by_name_and_alias() {
+        let mut results = Results::with_capacity(vec!["plant.psi".to_string()], 2);
+        results.push_time(0.0);
+        results.push(1, 0.5);
+        results.add_alias("psi", "plant.psi");
+        assert_eq!(results.column("psi"), Some(&[0.5][..]));
+        assert_eq!(results.column("plant.psi"), Some(&[0.5][..]));
+        assert_eq!(results.time(), &[0.0]);
+        assert!(results.column("phi").is_none());
+        results.rename_columns(|n| n.trim_start_matches("plant.").to_string());
+        assert_eq!(results.names(), &["time".to_string(), "psi".to_string()]);
+    }
+}

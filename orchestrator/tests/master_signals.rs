@@ -1,0 +1,270 @@
+//! Signals and files: table interpolation and discontinuities, input CSV parsing and its errors,
+//! signals feeding a run, results written as CSV.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod master_support;
+mod system_support;
+
+use master_support::{Lag, Log, Pi};
+use orchestrator::master::{
+    CoSimulationUnit, CsvInput, Master, MasterError, MasterSettings, Signal, Signals, TableSignal,
+};
+use orchestrator::system::{ResolvedSystem, parse_ssd, resolve};
+use std::path::Path;
+use system_support::temp_dir;
+
+#[test]
+fn tables_interpolate_hold_at_the_ends_and_jump_at_repeated_times() {
+    // A ramp to 1 at t = 1, a jump to 3 at t = 2, then flat.
+    let table =
+        TableSignal::new(vec![0.0, 1.0, 2.0, 2.0, 3.0], vec![0.0, 1.0, 1.0, 3.0, 3.0]).unwrap();
+    assert_eq!(table.linear(-1.0), 0.0, "held before the first row");
+    assert_eq!(table.linear(0.0), 0.0);
+    assert_eq!(table.linear(0.25), 0.25);
+    assert_eq!(table.linear(1.0), 1.0);
+    assert_eq!(table.linear(1.5), 1.0);
+    // Just before the discontinuity: towards the first row of the repeated time.
+    assert_eq!(table.linear(2.0 - 1e-9), 1.0);
+    // At it: the last row with that time.
+    assert_eq!(table.linear(2.0), 3.0);
+    assert_eq!(table.linear(2.5), 3.0);
+    assert_eq!(table.linear(10.0), 3.0, "held after the last row");
+
+    let ramp_down = TableSignal::new(vec![0.0, 1.0, 1.0, 2.0], vec![0.0, 2.0, -2.0, 0.0]).unwrap();
+    assert_eq!(ramp_down.linear(0.5), 1.0);
+    assert_eq!(ramp_down.linear(1.0), -2.0);
+    assert_eq!(ramp_down.linear(1.5), -1.0);
+    // Three rows at one time: the last wins.
+    let triple = TableSignal::new(vec![0.0, 1.0, 1.0, 1.0], vec![0.0, 5.0, 6.0, 7.0]).unwrap();
+    assert_eq!(triple.linear(1.0), 7.0);
+    assert_eq!(triple.linear(0.5), 2.5);
+
+    // Hold (for Integer and Boolean targets): the last row at or before t.
+    assert_eq!(table.hold(0.99), 0.0);
+    assert_eq!(table.hold(1.0), 1.0);
+    assert_eq!(table.hold(1.99), 1.0);
+    assert_eq!(table.hold(2.0), 3.0);
+    assert_eq!(table.hold(-5.0), 0.0);
+
+    let single = TableSignal::new(vec![1.0], vec![4.0]).unwrap();
+    assert_eq!((single.linear(0.0), single.linear(2.0)), (4.0, 4.0));
+
+    assert!(TableSignal::new(vec![], vec![]).is_err());
+    assert!(TableSignal::new(vec![0.0, 1.0], vec![1.0]).is_err());
+    let error = TableSignal::new(vec![0.0, 2.0, 1.0], vec![0.0; 3]).unwrap_err();
+    assert!(error.contains("must not decrease"), "{error}");
+}
+
+#[test]
+fn input_files_parse_in_the_fmpy_convention() {
+    let text = "# references\n\"time\",\"psi_ref\",phi_ref\r\n0,0.5,0\n\n10,0.5,0\n10,0.25,-0.5\r\n20, 0.25 ,-0.5\n";
+    let csv = CsvInput::parse(text, Some(Path::new("refs.csv"))).unwrap();
+    assert_eq!(csv.names, ["psi_ref", "phi_ref"]);
+    assert_eq!(&csv.time[..], [0.0, 10.0, 10.0, 20.0]);
+    assert_eq!(csv.columns[0], [0.5, 0.5, 0.25, 0.25]);
+    let psi = csv.signal("psi_ref").unwrap();
+    assert_eq!(psi.linear(9.999), 0.5);
+    assert_eq!(psi.linear(10.0), 0.25);
+    assert!(csv.signal("nope").is_none());
+}
+
+#[test]
+fn input_file_errors_have_line_numbers() {
+    let error = |text: &str| CsvInput::parse(text, Some(Path::new("in.csv"))).unwrap_err();
+
+    let e = error("time,u\n0,1\n1,abc\n");
+    assert_eq!(e.line, Some(3));
+    assert!(
+        e.message.contains("column 'u': 'abc' is not a number"),
+        "{e}"
+    );
+    assert_eq!(e.to_string(), "in.csv:3: column 'u': 'abc' is not a number");
+
+    let e = error("time,u\n0,1\n2,1\n\n1,1\n");
+    assert_eq!(e.line, Some(5));
+    assert!(e.message.contains("before the time 2 of line 3"), "{e}");
+
+    let e = error("time,u\n0,1,2\n");
+    assert_eq!(e.line, Some(2));
+    assert!(e.message.contains("3 values"), "{e}");
+
+    let e = error("t,u\n0,1\n");
+    assert_eq!(e.line, Some(1));
+    assert!(e.message.contains("first column must be 'time'"), "{e}");
+
+    let e = error("time,u,u\n0,1,2\n");
+    assert!(e.message.contains("'u' appears twice"), "{e}");
+
+    let e = error("time,u\n");
+    assert!(e.message.contains("no data rows"), "{e}");
+
+    let e = error("\n\n");
+    assert!(e.message.contains("empty"), "{e}");
+
+    let e = error("time,u\ninf,1\n");
+    assert!(e.message.contains("finite"), "{e}");
+
+    let missing = CsvInput::read(Path::new("/nonexistent/in.csv")).unwrap_err();
+    assert!(missing.to_string().contains("cannot read"), "{missing}");
+}
+
+/// One lag, alone (what `simulate FMU` runs).
+fn lag_alone() -> ResolvedSystem {
+    ResolvedSystem::single_component("plant", &Lag::model_description()).unwrap()
+}
+
+#[test]
+fn a_csv_input_feeds_an_unconnected_input_by_its_bare_name() {
+    let log = Log::default();
+    // u ramps to 1 at t = 1, jumps to 2 there, holds.
+    let csv = CsvInput::parse("time,u\n0,0\n1,1\n1,2\n2,2\n", None).unwrap();
+    let units: Vec<Box<dyn CoSimulationUnit + Send>> = vec![Box::new(Lag::new("plant", 0.5, &log))];
+    let mut master = Master::new(
+        &lag_alone(),
+        units,
+        Signals::from_csv(&csv),
+        MasterSettings::new(0.0, 2.0, 0.25),
+    )
+    .unwrap();
+    let results = master.run().unwrap();
+    let u = results.column("plant.u").unwrap();
+    assert_eq!(u, [0.0, 0.25, 0.5, 0.75, 2.0, 2.0, 2.0, 2.0, 2.0]);
+    // The lag integrates the held samples.
+    let a = (-0.25_f64 / 0.5).exp();
+    let mut x = 0.0;
+    for (k, y) in results.column("plant.y").unwrap().iter().enumerate() {
+        assert!((y - x).abs() < 1e-15, "y[{k}] = {y}, expected {x}");
+        x = a * x + (1.0 - a) * u[k];
+    }
+    // Also by `component.variable`.
+    let csv = CsvInput::parse("time,plant.u\n0,3\n", None).unwrap();
+    let units: Vec<Box<dyn CoSimulationUnit + Send>> = vec![Box::new(Lag::new("plant", 0.5, &log))];
+    let results = Master::new(
+        &lag_alone(),
+        units,
+        Signals::from_csv(&csv),
+        MasterSettings::new(0.0, 0.5, 0.25),
+    )
+    .unwrap()
+    .run()
+    .unwrap();
+    assert_eq!(results.column("plant.u").unwrap(), [3.0, 3.0, 3.0]);
+}
+
+fn loop_system() -> ResolvedSystem {
+    let text = r#"<ssd:SystemStructureDescription xmlns:ssd="urn:ssd" version="1.0" name="loop">
+  <ssd:System name="loop">
+    <ssd:Connectors><ssd:Connector name="r" kind="input"/></ssd:Connectors>
+    <ssd:Elements>
+      <ssd:Component name="plant" source="lag.fmu"><ssd:Connectors>
+        <ssd:Connector name="u" kind="input"/><ssd:Connector name="y" kind="output"/>
+      </ssd:Connectors></ssd:Component>
+      <ssd:Component name="controller" source="pi.fmu"><ssd:Connectors>
+        <ssd:Connector name="y" kind="input"/><ssd:Connector name="r" kind="input"/>
+        <ssd:Connector name="u" kind="output"/>
+      </ssd:Connectors></ssd:Component>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="plant" startConnector="y" endElement="controller" endConnector="y"/>
+      <ssd:Connection startElement="controller" startConnector="u" endElement="plant" endConnector="u"/>
+      <ssd:Connection startConnector="r" endElement="controller" endConnector="r"/>
+    </ssd:Connections>
+  </ssd:System>
+</ssd:SystemStructureDescription>"#;
+    let description = parse_ssd(text, Path::new("loop.ssd"), Path::new(".")).unwrap();
+    resolve(
+        &description,
+        &[&Lag::model_description(), &Pi::model_description()],
+    )
+    .unwrap()
+}
+
+fn loop_units(log: &Log) -> Vec<Box<dyn CoSimulationUnit + Send>> {
+    vec![
+        Box::new(Lag::new("plant", 0.5, log)),
+        Box::new(Pi::new("controller", 2.0, 1.0, log)),
+    ]
+}
+
+#[test]
+fn scenario_functions_are_evaluated_at_each_communication_point() {
+    let log = Log::default();
+    let signals = Signals::new().with("r", Signal::function(f64::sin));
+    let settings = MasterSettings::new(0.0, 1.0, 0.01);
+    let mut master = Master::new(&loop_system(), loop_units(&log), signals, settings).unwrap();
+    assert!(master.warnings().is_empty(), "{:?}", master.warnings());
+    let results = master.run().unwrap();
+    let r = results.column("controller.r").unwrap();
+    for (t, r) in results.time().iter().zip(r) {
+        assert_eq!(*r, t.sin());
+    }
+    assert_eq!(results.len(), 101);
+}
+
+#[test]
+fn signals_that_feed_nothing_or_a_connected_input_are_refused() {
+    let log = Log::default();
+    let build = |signals: Signals| {
+        Master::new(
+            &loop_system(),
+            loop_units(&log),
+            signals,
+            MasterSettings::new(0.0, 1.0, 0.1),
+        )
+        .err()
+        .unwrap()
+    };
+    let csv = CsvInput::parse("time,r,psi_reff\n0,1,2\n", None).unwrap();
+    let error = build(Signals::from_csv(&csv));
+    assert!(
+        matches!(&error, MasterError::InvalidSignal(m) if m.contains("'psi_reff'") && m.contains("system input (r)")),
+        "{error}"
+    );
+    let error = build(Signals::new().with("plant.u", Signal::Constant(1.0)));
+    assert!(
+        error.to_string().contains("connected to 'controller.u'"),
+        "{error}"
+    );
+    let error = build(Signals::new().with("plant.y", Signal::Constant(1.0)));
+    assert!(error.to_string().contains("names an output"), "{error}");
+    let error = build(
+        Signals::new()
+            .with("r", Signal::Constant(1.0))
+            .with("r", Signal::Constant(2.0)),
+    );
+    assert!(error.to_string().contains("two signals"), "{error}");
+}
+
+#[test]
+fn results_csv_reads_back_exactly() {
+    let log = Log::default();
+    let signals = Signals::new().with_function("r", |t| (3.0 * t).cos() / 7.0);
+    let results = Master::new(
+        &loop_system(),
+        loop_units(&log),
+        signals,
+        MasterSettings::new(0.0, 2.0, 0.001),
+    )
+    .unwrap()
+    .run()
+    .unwrap();
+    let dir = temp_dir();
+    let path = dir.path().join("out.csv");
+    results.write_csv(&path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(text.starts_with("time,plant.y,controller.r,controller.u\n"));
+    // The results file is itself a valid input file, with identical numbers.
+    let back = CsvInput::read(&path).unwrap();
+    assert_eq!(back.names, &results.names()[1..]);
+    assert_eq!(&back.time[..], results.time());
+    for (name, column) in back.names.iter().zip(&back.columns) {
+        assert_eq!(column.as_slice(), results.column(name).unwrap(), "{name}");
+    }
+    assert_eq!(back.time.len(), 2001);
+    assert_eq!(back.time[2000], 2.0);
+
+    let error = results
+        .write_csv(Path::new("/nonexistent/dir/out.csv"))
+        .unwrap_err();
+    assert!(matches!(error, MasterError::Io { .. }), "{error}");
+}
