@@ -23,12 +23,17 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// The value of connector `name` at `t` (0 if this scenario does not drive it).
-    pub fn value(&self, name: &str, t: f64) -> f64 {
+    /// The signal of connector `name` (constant 0 if this scenario does not drive it).
+    pub fn signal(&self, name: &str) -> SignalFn {
         self.signals
             .iter()
             .find(|(n, _)| *n == name)
-            .map_or(0.0, |(_, f)| f(t))
+            .map_or(zero, |(_, f)| *f)
+    }
+
+    /// The value of connector `name` at `t`.
+    pub fn value(&self, name: &str, t: f64) -> f64 {
+        self.signal(name)(t)
     }
 }
 

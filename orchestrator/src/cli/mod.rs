@@ -1,0 +1,209 @@
+//! The command-line tool, in the habits of fmusim and FMPy:
+//!
+//! - `simulate FMU`: one FMU, like `fmusim`;
+//! - `run SYSTEM.ssd|SYSTEM.ssp`: a system of FMUs;
+//! - `scenario NAME`: the bundled CE150 + FISC system with a built-in experiment;
+//! - `info FMU`: what `fmpy info` shows.
+//!
+//! `main.rs` parses and calls [`execute`]; every failure comes back as one [`CliError`] line.
+
+mod info;
+pub mod logger;
+mod progress;
+mod report;
+mod scenario;
+mod simulate;
+mod system_run;
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// A failed command: one line for the user.
+#[derive(Debug)]
+pub struct CliError(pub String);
+
+impl<E: std::fmt::Display> From<E> for CliError {
+    fn from(e: E) -> Self {
+        // One line: multi-line messages (e.g. a list of problems) are joined.
+        let text = e.to_string();
+        CliError(
+            text.lines()
+                .map(str::trim)
+                .filter(|l| !l.is_empty())
+                .collect::<Vec<_>>()
+                .join("; "),
+        )
+    }
+}
+
+pub type CliResult<T = ()> = Result<T, CliError>;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "orchestrator",
+    version,
+    about = "A fast FMI 2.0 Co-Simulation master: simulate FMUs and SSP systems, fly the CE150 with the FISC."
+)]
+pub struct Cli {
+    /// Print nothing but errors (no progress bar, no metrics table).
+    #[arg(long, short, global = true)]
+    pub quiet: bool,
+    /// Show the FMUs' informational log messages too (warnings and errors are always shown).
+    #[arg(long, short, global = true)]
+    pub verbose: bool,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Simulate one FMU (like fmusim): inputs from a CSV file, outputs to a CSV file.
+    Simulate(SimulateArgs),
+    /// Run an SSP system (.ssd, or .ssp archive with SystemStructure.ssd and resources/*.fmu).
+    Run(RunArgs),
+    /// Run a built-in CE150 experiment on the bundled system (systems/ce150-fisc.ssd).
+    Scenario(ScenarioArgs),
+    /// Show what an FMU declares (like `fmpy info`).
+    Info {
+        /// The .fmu file.
+        fmu: PathBuf,
+    },
+}
+
+/// Options shared by every command that runs something.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RunOutputs {
+    /// Results CSV: `time`, then one column per recorded variable.
+    #[arg(long)]
+    pub output_file: Option<PathBuf>,
+    /// Print every FMI call (in fmusim's format) to stderr.
+    #[arg(long)]
+    pub log_fmi_calls: bool,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct SimulateArgs {
+    /// The .fmu file.
+    pub fmu: PathBuf,
+    #[arg(long)]
+    pub start_time: Option<f64>,
+    #[arg(long)]
+    pub stop_time: Option<f64>,
+    /// Interval of the results, and the communication step size (as in fmusim and FMPy).
+    /// Default: the DefaultExperiment's stepSize, else (stop - start) / 500.
+    #[arg(long)]
+    pub output_interval: Option<f64>,
+    /// Inputs: CSV with a `time` column and one column per FMU input (FMPy's convention).
+    #[arg(long)]
+    pub input_file: Option<PathBuf>,
+    /// A start value, `NAME=VALUE` (repeatable).
+    #[arg(long = "start-value", value_name = "NAME=VALUE")]
+    pub start_values: Vec<String>,
+    #[command(flatten)]
+    pub outputs: RunOutputs,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AlgorithmArg {
+    /// Components evaluated in feedthrough order at each communication point (default).
+    GaussSeidel,
+    /// All components step on their last inputs.
+    Jacobi,
+    /// Jacobi with one worker thread per component.
+    JacobiThreads,
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct SystemArgs {
+    #[arg(long)]
+    pub stop_time: Option<f64>,
+    /// The communication step h (default: the system's, else 1 ms).
+    #[arg(long)]
+    pub step_size: Option<f64>,
+    #[arg(long, value_enum, default_value = "gauss-seidel")]
+    pub algorithm: AlgorithmArg,
+    /// Inputs of the system: CSV with `time` and columns named after system inputs or
+    /// `component.variable`.
+    #[arg(long)]
+    pub input_file: Option<PathBuf>,
+    /// Where a component's FMU is, `COMPONENT=PATH` (repeatable); otherwise its `source`,
+    /// relative to the system file, then the file name in each `--fmu-dir`.
+    #[arg(long = "fmu", value_name = "COMPONENT=PATH")]
+    pub fmus: Vec<String>,
+    /// A folder to look for FMUs in (repeatable).
+    #[arg(long = "fmu-dir", value_name = "DIR")]
+    pub fmu_dirs: Vec<PathBuf>,
+    /// A start value, `COMPONENT.NAME=VALUE` (repeatable).
+    #[arg(long = "start-value", value_name = "COMPONENT.NAME=VALUE")]
+    pub start_values: Vec<String>,
+    /// The figure (PNG) of a CE150 run.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// The metrics of design note section 9 as JSON.
+    #[arg(long)]
+    pub metrics: Option<PathBuf>,
+    #[command(flatten)]
+    pub outputs: RunOutputs,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// The system: .ssd or .ssp.
+    pub system: PathBuf,
+    #[command(flatten)]
+    pub system_args: SystemArgs,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SwitchingArg {
+    TakagiSugeno,
+    Mamdani,
+    Sign,
+}
+
+impl SwitchingArg {
+    /// The item name of the FISC's `SwitchingLaw` enumeration.
+    pub fn item(self) -> &'static str {
+        match self {
+            SwitchingArg::TakagiSugeno => "takagi_sugeno",
+            SwitchingArg::Mamdani => "mamdani",
+            SwitchingArg::Sign => "sign",
+        }
+    }
+}
+
+#[derive(clap::Args, Debug)]
+pub struct ScenarioArgs {
+    /// step, track-sine, track-square, disturbance-step or disturbance-sine.
+    pub name: String,
+    /// A controller preset shipped in FISC.fmu's resources (paper, robust).
+    #[arg(long, default_value = "paper")]
+    pub preset: String,
+    /// The switching law of both subsystems.
+    #[arg(long, value_enum)]
+    pub switching: Option<SwitchingArg>,
+    /// Another system file than the bundled one.
+    #[arg(long)]
+    pub system: Option<PathBuf>,
+    #[command(flatten)]
+    pub system_args: SystemArgs,
+}
+
+/// Runs a parsed command line.
+pub fn execute(cli: Cli) -> CliResult {
+    let quiet = cli.quiet;
+    match cli.command {
+        Command::Simulate(args) => simulate::simulate(&args, quiet),
+        Command::Run(args) => system_run::run_command(&args, quiet),
+        Command::Scenario(args) => scenario::scenario(&args, quiet),
+        Command::Info { fmu } => info::info(&fmu),
+    }
+}
+
+/// Splits `NAME=VALUE`.
+fn split_assignment(text: &str) -> CliResult<(&str, &str)> {
+    text.split_once('=')
+        .filter(|(name, _)| !name.is_empty())
+        .ok_or_else(|| CliError(format!("expected NAME=VALUE, got \"{text}\"")))
+}
