@@ -32,6 +32,8 @@ fn platforms(unpacked: &Path) -> Vec<String> {
 }
 
 pub fn info(path: &Path) -> CliResult {
+    use std::fmt::Write;
+    let mut out = String::new();
     let fmu = Fmu::open(path)?;
     let md = fmu.model_description();
     let cs = fmu.co_simulation();
@@ -39,45 +41,70 @@ pub fn info(path: &Path) -> CliResult {
     if md.has_model_exchange {
         kinds.insert(0, "Model Exchange");
     }
-    println!("\nModel Info\n");
-    println!("  {:<18} {}", "FMI Version", md.fmi_version);
-    println!("  {:<18} {}", "FMI Type", kinds.join(", "));
-    println!("  {:<18} {}", "Model Name", md.model_name);
-    println!("  {:<18} {}", "Model Identifier", cs.model_identifier);
-    println!(
+    let _ = writeln!(out, "\nModel Info\n");
+    let _ = writeln!(out, "  {:<18} {}", "FMI Version", md.fmi_version);
+    let _ = writeln!(out, "  {:<18} {}", "FMI Type", kinds.join(", "));
+    let _ = writeln!(out, "  {:<18} {}", "Model Name", md.model_name);
+    let _ = writeln!(out, "  {:<18} {}", "Model Identifier", cs.model_identifier);
+    let _ = writeln!(
+        out,
         "  {:<18} {}",
         "Description",
         or_none(md.description.as_deref())
     );
-    println!(
+    let _ = writeln!(
+        out,
         "  {:<18} {}",
         "Platforms",
         platforms(fmu.unpack_dir()).join(", ")
     );
-    println!(
+    let _ = writeln!(
+        out,
         "  {:<18} {}",
         "Event Indicators",
         md.number_of_event_indicators.unwrap_or(0)
     );
-    println!("  {:<18} {}", "Variables", md.model_variables.len());
-    println!(
+    let _ = writeln!(out, "  {:<18} {}", "Variables", md.model_variables.len());
+    let _ = writeln!(
+        out,
         "  {:<18} {}",
         "Generation Tool",
         or_none(md.generation_tool.as_deref())
     );
-    println!(
+    let _ = writeln!(
+        out,
         "  {:<18} {}",
         "Generation Date",
         or_none(md.generation_date_and_time.as_deref())
     );
-    println!("  {:<18} {}", "GUID", md.guid);
+    let _ = writeln!(out, "  {:<18} {}", "GUID", md.guid);
     let experiment = md.default_experiment.clone().unwrap_or_default();
-    println!("\nDefault Experiment\n");
-    println!("  {:<18} {}", "Start Time", number(experiment.start_time));
-    println!("  {:<18} {}", "Stop Time", number(experiment.stop_time));
-    println!("  {:<18} {}", "Tolerance", number(experiment.tolerance));
-    println!("  {:<18} {}", "Step Size", number(experiment.step_size));
-    println!("\nCapabilities\n");
+    let _ = writeln!(out, "\nDefault Experiment\n");
+    let _ = writeln!(
+        out,
+        "  {:<18} {}",
+        "Start Time",
+        number(experiment.start_time)
+    );
+    let _ = writeln!(
+        out,
+        "  {:<18} {}",
+        "Stop Time",
+        number(experiment.stop_time)
+    );
+    let _ = writeln!(
+        out,
+        "  {:<18} {}",
+        "Tolerance",
+        number(experiment.tolerance)
+    );
+    let _ = writeln!(
+        out,
+        "  {:<18} {}",
+        "Step Size",
+        number(experiment.step_size)
+    );
+    let _ = writeln!(out, "\nCapabilities\n");
     for (name, on) in [
         (
             "canHandleVariableCommunicationStepSize",
@@ -91,10 +118,11 @@ pub fn info(path: &Path) -> CliResult {
         ),
         ("canInterpolateInputs", cs.can_interpolate_inputs),
     ] {
-        println!("  {name:<40} {on}");
+        let _ = writeln!(out, "  {name:<40} {on}");
     }
-    println!("\nVariables (input, output, parameter)\n");
-    println!(
+    let _ = writeln!(out, "\nVariables (input, output, parameter)\n");
+    let _ = writeln!(
+        out,
         "  {:<20} {:<12} {:>14}  {:<10} Description",
         "Name", "Causality", "Start Value", "Unit"
     );
@@ -104,7 +132,8 @@ pub fn info(path: &Path) -> CliResult {
             Causality::Input | Causality::Output | Causality::Parameter
         )
     }) {
-        println!(
+        let _ = writeln!(
+            out,
             "  {:<20} {:<12} {:>14}  {:<10} {}",
             v.name,
             v.causality.as_xml_value(),
@@ -115,10 +144,11 @@ pub fn info(path: &Path) -> CliResult {
     }
     let problems = md.check();
     if !problems.is_empty() {
-        println!("\nProblems ({})\n", problems.len());
+        let _ = writeln!(out, "\nProblems ({})\n", problems.len());
         for p in problems {
-            println!("  {p}");
+            let _ = writeln!(out, "  {p}");
         }
     }
+    super::print(&out);
     Ok(())
 }

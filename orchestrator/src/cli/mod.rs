@@ -201,6 +201,12 @@ pub fn execute(cli: Cli) -> CliResult {
     }
 }
 
+/// Writes `text` to stdout; a closed pipe (`orchestrator info X | head`) is not an error.
+fn print(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}
+
 /// Splits `NAME=VALUE`.
 fn split_assignment(text: &str) -> CliResult<(&str, &str)> {
     text.split_once('=')

@@ -75,19 +75,23 @@ pub fn write(
     if wants_metrics {
         let axes = axis_metrics(&run.results, scenario)?;
         if !quiet {
-            print!("{}", metrics::table(&axes));
-            println!(
-                "simulated {} s in {:.1} ms ({} communication steps of {} s)",
+            super::print(&metrics::table(&axes));
+            super::print(&format!(
+                "simulated {} s in {:.1} ms ({} communication steps of {} s)\n",
                 run.settings.stop_time - run.settings.start_time,
                 run.elapsed.as_secs_f64() * 1e3,
                 run.results.len().saturating_sub(1),
                 run.settings.step_size
-            );
+            ));
         }
         if let Some(path) = &args.metrics {
             ensure_parent(path)?;
             let name = scenario.map_or("custom", |s| s.name);
-            let mut all = settings.to_vec();
+            let mut all: Vec<(&str, String)> = settings
+                .iter()
+                .filter(|(k, _)| *k != "scenario")
+                .cloned()
+                .collect();
             all.push(("step_size", run.settings.step_size.to_string()));
             all.push((
                 "wall_time_ms",
