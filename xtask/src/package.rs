@@ -136,7 +136,27 @@ pub fn fmus() -> Result<Vec<PathBuf>, String> {
         println!("xtask: wrote {}", path.display());
         written.push(path);
     }
+    written.push(write_ssp(&root, &out_dir)?);
     Ok(written)
+}
+
+/// `target/fmu/ce150-fisc.ssp`: the bundled system as an SSP archive, its `.ssd` as
+/// `SystemStructure.ssd` and the FMUs under `resources/` (where the `.ssd`'s `source`s point).
+fn write_ssp(root: &Path, out_dir: &Path) -> Result<PathBuf, String> {
+    let ssd = root.join("systems").join("ce150-fisc.ssd");
+    let mut entries = vec![(
+        "SystemStructure.ssd".to_string(),
+        fs::read(&ssd).map_err(|e| format!("reading {}: {e}", ssd.display()))?,
+    )];
+    for spec in &FMUS {
+        let fmu = out_dir.join(format!("{}.fmu", spec.identifier));
+        let bytes = fs::read(&fmu).map_err(|e| format!("reading {}: {e}", fmu.display()))?;
+        entries.push((format!("resources/{}.fmu", spec.identifier), bytes));
+    }
+    let path = out_dir.join("ce150-fisc.ssp");
+    write_zip(&path, &entries)?;
+    println!("xtask: wrote {}", path.display());
+    Ok(path)
 }
 
 /// Every file under `dir`, as `resources/<relative path>`, sorted.
@@ -174,4 +194,37 @@ fn write_zip(path: &Path, entries: &[(String, Vec<u8>)]) -> Result<(), String> {
     zip.finish()
         .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The same entries give byte-identical archives (fixed timestamps and order).
+    #[test]
+    fn archives_are_reproducible() {
+        let dir = tempfile::tempdir().unwrap();
+        let entries = vec![
+            (
+                "modelDescription.xml".to_string(),
+                b"<fmiModelDescription/>".to_vec(),
+            ),
+            ("binaries/linux64/X.so".to_string(), vec![7u8; 4096]),
+        ];
+        let (a, b) = (dir.path().join("a.fmu"), dir.path().join("b.fmu"));
+        write_zip(&a, &entries).unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(1100));
+        write_zip(&b, &entries).unwrap();
+        assert_eq!(fs::read(&a).unwrap(), fs::read(&b).unwrap());
+    }
+
+    /// The generated model descriptions pass our own checks and name the right identifiers.
+    #[test]
+    fn generated_model_descriptions_are_valid() {
+        for spec in &FMUS {
+            let xml = (spec.model_description)().unwrap();
+            let md = model_description::ModelDescription::from_xml(&xml).unwrap();
+            assert_eq!(md.co_simulation.unwrap().model_identifier, spec.identifier);
+        }
+    }
 }

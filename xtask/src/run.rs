@@ -96,9 +96,19 @@ pub fn test(options: &[String]) -> Result<(), String> {
     Ok(())
 }
 
-/// `cargo xtask bench`.
+/// `cargo xtask bench`: package the FMUs, build the release orchestrator and the monolithic
+/// baseline (`orchestrator/examples/monolithic.rs`), then time every contender
+/// (`tests/bench/bench.py`; `extra` is passed on, e.g. `--repeat 5`).
 pub fn bench(extra: &[String]) -> Result<(), String> {
     package::fmus()?;
+    cargo(&[
+        "build",
+        "--release",
+        "-p",
+        "orchestrator",
+        "--bins",
+        "--examples",
+    ])?;
     let venv = python::ensure_venv()?;
     let mut command = Command::new(venv.python());
     command.arg("tests/bench/bench.py").args(extra);
