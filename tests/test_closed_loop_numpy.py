@@ -24,9 +24,6 @@ from closed_loop import runs
 ANGLE_TOLERANCE = 1e-6  # rad, the issue's criterion
 STEP = 0.5  # rad, the step scenario's reference on both axes
 
-orchestrator_xfail = pytest.mark.xfail(
-    runs.orchestrator_missing(), reason="orchestrator CLI not built yet", strict=False)
-
 
 def max_abs_difference(a, b) -> float:
     return float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
@@ -118,7 +115,6 @@ def test_sign_law_fmpy_master_follows_numpy_reference(ce150_fmu, fisc_fmu):
         assert tv_got == pytest.approx(tv_expected, rel=0.01), name
 
 
-@orchestrator_xfail
 def test_step_orchestrator_matches_numpy_reference(orchestrator_bin, tmp_path):
     """The issue's criterion: ``orchestrator scenario step --preset paper --step-size 0.001``."""
     expected = runs.reference("step", "paper")

@@ -24,9 +24,6 @@ from closed_loop import ecos_master, runs
 TOLERANCE = 1e-12
 SSD = runs.REPO / "systems" / "ce150-fisc.ssd"
 
-orchestrator_xfail = pytest.mark.xfail(
-    runs.orchestrator_missing(), reason="orchestrator CLI not built yet", strict=False)
-
 
 @functools.lru_cache(maxsize=None)
 def ecos_step(ce150_fmu: str, fisc_fmu: str, preset: str) -> ecos_master.MasterRun:
@@ -74,7 +71,6 @@ def test_ecos_steps_jacobi_not_gauss_seidel(ce150_fmu, fisc_fmu):
     assert max_difference(got.plant_inputs["u1"][1:], got.controller["u1"][1:]) > 1e-6
 
 
-@orchestrator_xfail
 def test_ecos_matches_the_orchestrator_jacobi_run(orchestrator_bin, ce150_fmu, fisc_fmu, tmp_path):
     """``orchestrator scenario step --algorithm jacobi``: the orchestrator records, at t_k, the
     values its buffer holds for the step from t_k, so its ``controller.u1`` is what the plant

@@ -21,8 +21,6 @@ def total_variation_per_second(u: np.ndarray) -> float:
     return float(np.sum(np.abs(np.diff(u))) / runs.STOP_TIME)
 
 
-@pytest.mark.xfail(runs.orchestrator_missing(), reason="orchestrator CLI not built yet",
-                   strict=False)
 @pytest.mark.parametrize(
     "scenario, preset, switching",
     [

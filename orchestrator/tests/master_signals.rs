@@ -24,7 +24,8 @@ fn tables_interpolate_hold_at_the_ends_and_jump_at_repeated_times() {
     assert_eq!(table.linear(1.0), 1.0);
     assert_eq!(table.linear(1.5), 1.0);
     // Just before the discontinuity: towards the first row of the repeated time.
-    assert_eq!(table.linear(2.0 - 1e-9), 1.0);
+    // (1e-6 before: closer than a relative 1e-9 is the same instant, see below.)
+    assert_eq!(table.linear(2.0 - 1e-6), 1.0);
     // At it: the last row with that time.
     assert_eq!(table.linear(2.0), 3.0);
     assert_eq!(table.linear(2.5), 3.0);
@@ -53,6 +54,20 @@ fn tables_interpolate_hold_at_the_ends_and_jump_at_repeated_times() {
     assert!(TableSignal::new(vec![0.0, 1.0], vec![1.0]).is_err());
     let error = TableSignal::new(vec![0.0, 2.0, 1.0], vec![0.0; 3]).unwrap_err();
     assert!(error.contains("must not decrease"), "{error}");
+}
+
+/// A communication point that misses a row's time by rounding is that row's instant (FMPy's
+/// `isclose`): a step at 1.8 s is applied at t = 3 * 0.6 = 1.7999999999999998, not a step later.
+#[test]
+fn a_row_time_missed_by_rounding_is_the_same_instant() {
+    let t = 3.0 * 0.6;
+    assert!(t < 1.8);
+    let step = TableSignal::new(vec![0.0, 1.8, 1.8, 5.0], vec![0.0, 0.0, 1.0, 1.0]).unwrap();
+    assert_eq!(step.linear(t), 1.0);
+    assert_eq!(step.hold(t), 1.0);
+    // A real difference is not rounding.
+    assert_eq!(step.linear(1.8 - 1e-6), 0.0);
+    assert_eq!(step.hold(1.8 - 1e-6), 0.0);
 }
 
 #[test]

@@ -24,11 +24,6 @@ STOP_TIME = 50.0
 STATE_COLUMNS = tuple(f"plant.x[{i}]" for i in range(1, 10))
 
 
-def orchestrator_missing() -> bool:
-    """True while the release build has no orchestrator binary (it must exist in the end)."""
-    return not ORCHESTRATOR.exists()
-
-
 @functools.lru_cache(maxsize=None)
 def reference(scenario: str = "step", preset: str = "paper",
               switching: str = "takagi_sugeno") -> ref.Trajectory:

@@ -99,10 +99,13 @@ pub fn build_pythonfmu_fmus(venv: &Venv) -> Result<PathBuf, String> {
     Ok(out)
 }
 
-/// Runs pytest over `tests/`.
-pub fn pytest(venv: &Venv) -> Result<(), String> {
+/// Runs pytest over `tests/`, with the pythonfmu-built FMUs in `pythonfmu_dir`.
+pub fn pytest(venv: &Venv, pythonfmu_dir: Option<&Path>) -> Result<(), String> {
     let mut command = Command::new(venv.python());
     command.args(["-m", "pytest", "tests", "-q", "-p", "no:cacheprovider"]);
     add_runtime_env(&mut command, venv);
+    if let Some(dir) = pythonfmu_dir {
+        command.env("ORCHESTRATOR_TEST_PYTHONFMU_DIR", dir);
+    }
     run(&mut command)
 }

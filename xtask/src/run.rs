@@ -91,7 +91,7 @@ pub fn test(options: &[String]) -> Result<(), String> {
     }
     run(&mut command)?;
     if let Some(venv) = &venv {
-        python::pytest(venv)?;
+        python::pytest(venv, pythonfmu_dir.as_deref())?;
     }
     Ok(())
 }

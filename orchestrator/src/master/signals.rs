@@ -5,7 +5,8 @@
 //! time, a constant, or a table (a column of an input file).
 //!
 //! **Tables** follow the FMPy/fmusim convention: linear interpolation between rows for Real
-//! targets; before the first row and after the last the value is held; where a time is repeated
+//! targets; before the first row and after the last the value is held; times within a relative
+//! 1e-9 are the same instant (as in FMPy); where a time is repeated
 //! (a discontinuity), at exactly that time the value of the **last** row with that time is used,
 //! and just before it the interpolation runs towards the **first** of them. Integer and Boolean
 //! targets are not interpolated: they take the value of the last row at or before t (zero-order
@@ -18,6 +19,9 @@ use std::fmt;
 use std::sync::Arc;
 
 use super::csv_input::CsvInput;
+
+/// Relative tolerance under which a communication point and a row time are the same instant.
+pub const TIME_RELATIVE_TOLERANCE: f64 = 1e-9;
 
 /// A table of samples (time, value); the time column may be shared between tables.
 #[derive(Clone, Debug, PartialEq)]
@@ -63,9 +67,14 @@ impl TableSignal {
         Ok(())
     }
 
-    /// The number of samples with a time at or before `t`.
+    /// The number of samples with a time at or before `t`, where a sample within a relative
+    /// 1e-9 of `t` counts as at `t` (as FMPy's `math.isclose` and fmusim do): communication
+    /// points computed as `k * h` miss a row's time by rounding (3 * 0.6 = 1.7999999999999998),
+    /// and a step written at 1.8 must not arrive a whole step late.
     fn count_at_or_before(&self, t: f64) -> usize {
-        self.time.partition_point(|&s| s <= t)
+        self.time.partition_point(|&s| {
+            s <= t || (s - t).abs() <= TIME_RELATIVE_TOLERANCE * s.abs().max(t.abs())
+        })
     }
 
     /// Linear interpolation (see the module documentation for the ends and discontinuities).
