@@ -90,8 +90,6 @@ def test_ecos_matches_the_orchestrator_jacobi_run(orchestrator_bin, ce150_fmu, f
         assert value <= TOLERANCE, f"{name} differs by {value:.3e}"
 
 
-@pytest.mark.xfail(not SSD.exists(), reason="systems/ce150-fisc.ssd not written yet",
-                   strict=False)
 def test_ecos_runs_our_ssp(ce150_fmu, fisc_fmu, tmp_path):
     """Our system file, packed as an .ssp with the FMUs, loads in ecos and gives the same run
     as the system built through ecospy's API."""
