@@ -1,28 +1,40 @@
-"""The benchmark of issue 4: the ``step`` scenario (paper preset, 50 s, h = 1 ms) with
+"""The benchmark of issue 4: the ``step`` scenario (paper preset, 50 s, h = 1 ms) run by
 
-(a) the orchestrator CLI (``orchestrator scenario step ... --quiet``, wall time of the process),
-(b) the FMPy master of ``tests/closed_loop/fmpy_master.py`` (Gauss-Seidel, results in memory),
-(c) ecos (``ecospy``, N native steps in one call, with its own CSV writer),
-(d) the monolithic Rust loop that calls the model code without FMI
-    (``target/release/monolithic-step`` or ``target/release/examples/monolithic``),
+(a) the orchestrator CLI, wall time of the whole process (``orchestrator scenario step ...
+    --quiet --output-file X.csv``: FMU unpacking, library loading, the run, the 33-column CSV);
+(b) the orchestrator in-process: the co-simulation alone (initialization to termination, what
+    the CLI reports as ``wall_time_ms`` in ``--metrics`` and on its "simulated 50 s in N ms"
+    line); plus, for the comparison with ecos, the CLI under ``--algorithm jacobi`` (ecos's
+    exchange);
+(c) the FMPy master of ``tests/closed_loop/fmpy_master.py`` (Python, ``FMU2Slave``, Gauss-Seidel,
+    results in memory; loading and instantiation included);
+(d) ecos (``ecospy``: N native steps in one call, with its own CSV writer; loading included);
+(e) the monolithic Rust loop of ``orchestrator/examples/monolithic.rs``, which calls the model
+    code directly without FMI (the loop's own wall time, ``monolithic_seconds``), recording the
+    same 33 columns as the orchestrator (the comparison) and only psi, phi, u1, u2;
 
-all measured in one run, best of ``--repeat`` (3). Prints the wall times and the ratios of each
-to the orchestrator, next to the issue's goals. No assertions: this is a measurement.
+all measured in one run, best of ``--repeat`` (3) each. Prints the wall times and the ratios
+next to the issue's goals (orchestrator >= 100x faster than the FMPy master, at least as fast as
+ecos, in-process within 1.3x of the monolithic loop). No assertions on time: this is a
+measurement. It does check that the monolithic loop flew the orchestrator's trajectory (else
+the comparison would be of different work) and says so.
 
-Run with ``cargo xtask bench`` (packages the FMUs first), or directly with the test venv:
-``tests/.venv/bin/python tests/bench/bench.py``. Every contender loads the FMUs from scratch
-(extraction and instantiation are inside the timed region, as in the orchestrator's process
-time); the orchestrator and ecos write a result CSV, the FMPy master keeps its results in memory.
+Run with ``cargo xtask bench`` (packages the FMUs and builds the release binaries first), or
+directly with the test venv: ``tests/.venv/bin/python tests/bench/bench.py``.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
+import json
+import re
+import shutil
 import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 TESTS = Path(__file__).resolve().parents[1]
@@ -32,16 +44,28 @@ from closed_loop import runs  # noqa: E402
 
 REPO = runs.REPO
 FMU_DIR = REPO / "target" / "fmu"
-MONOLITHIC = (REPO / "target" / "release" / "monolithic-step",
-              REPO / "target" / "release" / "examples" / "monolithic")
-GOALS = {
-    "FMPy master": "orchestrator >= 100x faster",
-    "ecos": "orchestrator at least as fast (>= 1x)",
-    "monolithic Rust loop": "orchestrator within 1.3x (ratio >= 0.77)",
-}
+MONOLITHIC = REPO / "target" / "release" / "examples" / "monolithic"
+SIMULATED_LINE = re.compile(r"simulated .* in ([0-9.]+) ms")
+MONOLITHIC_LINE = re.compile(r"^monolithic_seconds ([0-9.eE+-]+)$", re.MULTILINE)
+
+ORCHESTRATOR_PROCESS = "orchestrator CLI (process)"
+ORCHESTRATOR_IN_PROCESS = "orchestrator in-process"
+ORCHESTRATOR_JACOBI = "orchestrator CLI, jacobi"
+FMPY = "FMPy master"
+ECOS = "ecos"
+MONOLITHIC_LOOP = "monolithic Rust loop"
+MONOLITHIC_ANGLES = "monolithic, 5 columns"
 
 
-def best_of(repeat: int, run) -> float:
+@dataclass
+class Measurement:
+    """The best wall time of a contender (``None`` if it could not run) and how it was taken."""
+
+    seconds: float | None
+    note: str
+
+
+def best_of(repeat: int, run: Callable[[], None]) -> float:
     """The smallest wall time of ``repeat`` calls of ``run()``."""
     times = []
     for _ in range(repeat):
@@ -51,17 +75,215 @@ def best_of(repeat: int, run) -> float:
     return min(times)
 
 
-def run_process(command: list[str]) -> None:
-    done = subprocess.run(command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+def run_process(command: list[str]) -> str:
+    """Runs ``command`` in the repository; returns its stdout; a failure raises."""
+    done = subprocess.run(command, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                           text=True)
     if done.returncode != 0:
         raise RuntimeError(f"{' '.join(command)} exited with {done.returncode}: {done.stderr}")
+    return done.stdout
+
+
+def shown(command: list[str]) -> str:
+    """A command line for the notes, with the binary's and the scratch files' names only."""
+    return " ".join(Path(c).name if i == 0 or "/" in c else c for i, c in enumerate(command))
+
+
+def in_process_seconds(command: list[str], metrics: Path) -> float:
+    """One run of the orchestrator CLI: the co-simulation's own wall time in seconds, from the
+    metrics JSON (``wall_time_ms``), else from the "simulated 50 s in N ms" line."""
+    stdout = run_process(command)
+    try:
+        return float(json.loads(metrics.read_text())["wall_time_ms"]) / 1e3
+    except (OSError, KeyError, ValueError):
+        match = SIMULATED_LINE.search(stdout)
+        if match is None:
+            raise RuntimeError(f"{shown(command)}: neither wall_time_ms in {metrics.name} nor "
+                               f"a 'simulated ... in N ms' line on stdout") from None
+        return float(match.group(1)) / 1e3
+
+
+def measure_orchestrator(repeat: int, scratch: Path) -> dict[str, Measurement]:
+    """(a), (b) and the Jacobi run."""
+    if not runs.ORCHESTRATOR.exists():
+        missing = f"not built ({runs.ORCHESTRATOR.relative_to(REPO)} is missing)"
+        return {name: Measurement(None, missing)
+                for name in (ORCHESTRATOR_PROCESS, ORCHESTRATOR_IN_PROCESS, ORCHESTRATOR_JACOBI)}
+    out: dict[str, Measurement] = {}
+    csv = scratch / "orchestrator.csv"
+
+    command = runs.orchestrator_command(csv, "step", "paper")
+    try:
+        out[ORCHESTRATOR_PROCESS] = Measurement(
+            best_of(repeat, lambda: run_process(command)), shown(command))
+    except RuntimeError as error:
+        out[ORCHESTRATOR_PROCESS] = Measurement(None, f"failed: {error}")
+
+    metrics = scratch / "metrics.json"
+    command = runs.orchestrator_command(csv, "step", "paper") + ["--metrics", str(metrics)]
+    try:
+        seconds = min(in_process_seconds(command, metrics) for _ in range(repeat))
+        out[ORCHESTRATOR_IN_PROCESS] = Measurement(
+            seconds, f"wall_time_ms of {shown(command)} (Master::run: initialization, "
+                     "50000 Gauss-Seidel steps, 33 recorded columns, termination)")
+    except RuntimeError as error:
+        out[ORCHESTRATOR_IN_PROCESS] = Measurement(None, f"failed: {error}")
+
+    command = runs.orchestrator_command(scratch / "jacobi.csv", "step", "paper",
+                                        algorithm="jacobi")
+    try:
+        out[ORCHESTRATOR_JACOBI] = Measurement(
+            best_of(repeat, lambda: run_process(command)),
+            f"{shown(command)} (process; ecos's exchange)")
+    except RuntimeError as error:
+        out[ORCHESTRATOR_JACOBI] = Measurement(None, f"failed: {error}")
+    return out
+
+
+def measure_fmpy(repeat: int, ce150: Path, fisc: Path) -> Measurement:
+    """(c)."""
+    from closed_loop import fmpy_master
+
+    seconds = best_of(repeat, lambda: fmpy_master.run_closed_loop(
+        str(ce150), str(fisc), scenario="step", preset="paper", h=runs.H,
+        stop_time=runs.STOP_TIME))
+    return Measurement(seconds, "Python, FMU2Slave, Gauss-Seidel, 6 FMI calls per step, "
+                                "results in memory")
+
+
+def measure_ecos(repeat: int, ce150: Path, fisc: Path, scratch: Path) -> Measurement:
+    """(d)."""
+    try:
+        from closed_loop import ecos_master
+
+        csv = scratch / "ecos.csv"
+        seconds = best_of(repeat, lambda: ecos_master.run_step_with_csv(
+            str(ce150), str(fisc), csv, preset="paper", h=runs.H, stop_time=runs.STOP_TIME))
+        return Measurement(seconds, "ecospy, fixed-step Jacobi (TBB parallel), N native steps "
+                                    "in one call + its CSV writer (22 columns)")
+    except (ImportError, OSError, RuntimeError) as error:
+        return Measurement(None, f"failed: {error}")
+
+
+def monolithic_seconds(command: list[str]) -> float:
+    """One run of the monolithic binary: its ``monolithic_seconds`` line."""
+    stdout = run_process(command)
+    match = MONOLITHIC_LINE.search(stdout)
+    if match is None:
+        raise RuntimeError(f"{shown(command)}: no 'monolithic_seconds' line in {stdout!r}")
+    return float(match.group(1))
+
+
+def measure_monolithic(repeat: int, scratch: Path) -> tuple[dict[str, Measurement], str]:
+    """(e), recording the orchestrator's 33 columns and only psi, phi, u1, u2; and a note on
+    whether its trajectory is the orchestrator's.
+
+    Each measurement is one run of the loop in a fresh process (``--runs 1``), best of
+    ``repeat`` processes, as the orchestrator's in-process time is one run in a fresh process:
+    repeated runs within one process reuse the memory of the result columns (glibc's heap keeps
+    it), which hides the page faults of first touching it (13 MB for 33 columns, about 10 ms
+    here).
+    """
+    names = (MONOLITHIC_LOOP, MONOLITHIC_ANGLES)
+    if not MONOLITHIC.exists():
+        missing = (f"not built ({MONOLITHIC.relative_to(REPO)} is missing: "
+                   "cargo build --release -p orchestrator --examples)")
+        return {name: Measurement(None, missing) for name in names}, ""
+    out: dict[str, Measurement] = {}
+    csv = scratch / "monolithic.csv"
+    for name, record, columns in ((MONOLITHIC_LOOP, "all", "the orchestrator's 33 columns"),
+                                  (MONOLITHIC_ANGLES, "angles", "time, psi, phi, u1, u2")):
+        command = [str(MONOLITHIC), "--runs", "1", "--record", record]
+        try:
+            # The CSV is written after the timed loop; once is enough for the check.
+            if record == "all":
+                monolithic_seconds(command + ["--output-file", str(csv)])
+            seconds = min(monolithic_seconds(command) for _ in range(repeat))
+            out[name] = Measurement(seconds, f"{shown(command)} (one run of the loop per "
+                                             f"process, in-process time; records {columns})")
+        except RuntimeError as error:
+            out[name] = Measurement(None, f"failed: {error}")
+    check = same_trajectory(csv, scratch / "orchestrator.csv") if csv.exists() else ""
+    return out, check
+
+
+def same_trajectory(monolithic_csv: Path, orchestrator_csv: Path) -> str:
+    """Whether the monolithic loop recorded what the orchestrator did (a sentence)."""
+    if not orchestrator_csv.exists():
+        return "trajectory check: no orchestrator CSV to compare with"
+    import numpy as np
+
+    mono, orch = runs.read_csv(monolithic_csv), runs.read_csv(orchestrator_csv)
+    worst = 0.0
+    for name, column in mono.items():
+        if name not in orch or orch[name].shape != column.shape:
+            return f"WARNING: the monolithic loop's {name} does not match the orchestrator's rows"
+        worst = max(worst, float(np.max(np.abs(orch[name] - column))))
+    verdict = "the same work" if worst <= 1e-12 else "WARNING: NOT the same trajectory"
+    return (f"trajectory check: monolithic vs orchestrator, max |difference| over its "
+            f"{len(mono)} columns = {worst:.3g} ({verdict})")
+
+
+def ratio(numerator: Measurement | None, denominator: Measurement | None) -> float | None:
+    if numerator is None or denominator is None:
+        return None
+    if numerator.seconds is None or denominator.seconds is None or denominator.seconds <= 0:
+        return None
+    return numerator.seconds / denominator.seconds
+
+
+def print_report(results: dict[str, Measurement], repeat: int, check: str) -> None:
+    steps = round(runs.STOP_TIME / runs.H)
+    print(f"step scenario, paper preset, 0..{runs.STOP_TIME:g} s, h = {runs.H:g} s "
+          f"({steps} steps), best of {repeat}")
+    print()
+    header = f"{'contender':<28} {'wall time [s]':>14} {'per step [us]':>14}"
+    print(header)
+    print("-" * len(header))
+    for name, m in results.items():
+        wall = "-" if m.seconds is None else f"{m.seconds:.4f}"
+        per_step = "-" if m.seconds is None else f"{m.seconds / steps * 1e6:.2f}"
+        print(f"{name:<28} {wall:>14} {per_step:>14}")
+    print()
+
+    goals = [
+        ("FMPy master / orchestrator CLI (process)", ratio(results.get(FMPY),
+                                                          results.get(ORCHESTRATOR_PROCESS)),
+         ">= 100", lambda r: r >= 100),
+        ("ecos / orchestrator CLI (process)", ratio(results.get(ECOS),
+                                                   results.get(ORCHESTRATOR_PROCESS)),
+         ">= 1", lambda r: r >= 1),
+        ("ecos / orchestrator CLI, jacobi (process)", ratio(results.get(ECOS),
+                                                           results.get(ORCHESTRATOR_JACOBI)),
+         "(same exchange as ecos)", None),
+        ("FMPy master / monolithic loop", ratio(results.get(FMPY), results.get(MONOLITHIC_LOOP)),
+         "(ceiling: a master with no cost)", None),
+        ("orchestrator in-process / monolithic loop",
+         ratio(results.get(ORCHESTRATOR_IN_PROCESS), results.get(MONOLITHIC_LOOP)),
+         "<= 1.3", lambda r: r <= 1.3),
+    ]
+    header = f"{'ratio':<44} {'measured':>9}  {'goal':<32} met"
+    print(header)
+    print("-" * len(header))
+    for label, value, goal, met in goals:
+        measured = "-" if value is None else f"{value:.2f}x"
+        verdict = "" if value is None or met is None else ("yes" if met(value) else "NO")
+        print(f"{label:<44} {measured:>9}  {goal:<32} {verdict}")
+    print()
+    for name, m in results.items():
+        print(f"  {name}: {m.note}")
+    if check:
+        print(f"  {check}")
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=3, help="runs per contender (best is kept)")
+    parser.add_argument("--skip-fmpy", action="store_true",
+                        help="leave out the FMPy master (the slowest contender)")
     args = parser.parse_args()
+    if args.repeat < 1:
+        parser.error("--repeat must be at least 1")
 
     ce150, fisc = FMU_DIR / "CE150.fmu", FMU_DIR / "FISC.fmu"
     for fmu in (ce150, fisc):
@@ -69,81 +291,20 @@ def main() -> int:
             print(f"{fmu} is missing: run `cargo xtask fmus` first", file=sys.stderr)
             return 1
 
-    results: dict[str, float | None] = {}
-    notes: dict[str, str] = {}
     scratch = Path(tempfile.mkdtemp(prefix="ce150-bench-"))
-
-    # (a) the orchestrator
-    name = "orchestrator"
-    if runs.ORCHESTRATOR.exists():
-        command = runs.orchestrator_command(scratch / "orchestrator.csv", "step", "paper")
-        try:
-            results[name] = best_of(args.repeat, lambda: run_process(command))
-            notes[name] = " ".join(Path(c).name if i == 0 else c for i, c in enumerate(command))
-        except RuntimeError as error:
-            results[name], notes[name] = None, f"failed: {error}"
-    else:
-        results[name], notes[name] = None, f"not built ({runs.ORCHESTRATOR} is missing)"
-
-    # (b) the FMPy master
-    from closed_loop import fmpy_master
-
-    name = "FMPy master"
-    results[name] = best_of(args.repeat, lambda: fmpy_master.run_closed_loop(
-        str(ce150), str(fisc), scenario="step", preset="paper", h=runs.H,
-        stop_time=runs.STOP_TIME))
-    notes[name] = "Python, FMU2Slave, Gauss-Seidel, 6 FMI calls per step"
-
-    # (c) ecos
-    name = "ecos"
     try:
-        from closed_loop import ecos_master
-
-        csv_path = scratch / "ecos.csv"
-        results[name] = best_of(args.repeat, lambda: ecos_master.run_step_with_csv(
-            str(ce150), str(fisc), csv_path, preset="paper", h=runs.H, stop_time=runs.STOP_TIME))
-        notes[name] = "ecospy, fixed-step Jacobi (TBB parallel), N native steps in one call + CSV writer"
-    except (ImportError, OSError, RuntimeError) as error:
-        results[name], notes[name] = None, f"failed: {error}"
-
-    # (d) the monolithic Rust loop
-    name = "monolithic Rust loop"
-    binary = next((path for path in MONOLITHIC if path.exists()), None)
-    if binary is None:
-        results[name] = None
-        notes[name] = "skipped: none of " + ", ".join(str(p.relative_to(REPO)) for p in MONOLITHIC)
-    else:
-        try:
-            results[name] = best_of(args.repeat, lambda: run_process([str(binary)]))
-            notes[name] = f"{binary.relative_to(REPO)} (process wall time)"
-        except RuntimeError as error:
-            results[name], notes[name] = None, f"failed: {error}"
-
-    print_table(results, notes, args.repeat)
-    for path in scratch.iterdir():
-        path.unlink()
-    os.rmdir(scratch)
-    return 0
-
-
-def print_table(results: dict[str, float | None], notes: dict[str, str], repeat: int) -> None:
-    orchestrator = results.get("orchestrator")
-    print(f"step scenario, paper preset, 0..{runs.STOP_TIME:g} s, h = {runs.H:g} s "
-          f"({round(runs.STOP_TIME / runs.H)} steps), best of {repeat}")
-    print()
-    header = f"{'contender':<22} {'wall time [s]':>14} {'its time / orchestrator':>24}  goal"
-    print(header)
-    print("-" * len(header))
-    for name, seconds in results.items():
-        wall = "-" if seconds is None else f"{seconds:.4f}"
-        if seconds is None or orchestrator is None or name == "orchestrator":
-            ratio = "-"
+        results = measure_orchestrator(args.repeat, scratch)
+        if args.skip_fmpy:
+            results[FMPY] = Measurement(None, "skipped (--skip-fmpy)")
         else:
-            ratio = f"{seconds / orchestrator:.2f}x"
-        print(f"{name:<22} {wall:>14} {ratio:>24}  {GOALS.get(name, '')}")
-    print()
-    for name, note in notes.items():
-        print(f"  {name}: {note}")
+            results[FMPY] = measure_fmpy(args.repeat, ce150, fisc)
+        results[ECOS] = measure_ecos(args.repeat, ce150, fisc, scratch)
+        monolithic, check = measure_monolithic(args.repeat, scratch)
+        results.update(monolithic)
+        print_report(results, args.repeat, check)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    return 0
 
 
 if __name__ == "__main__":
