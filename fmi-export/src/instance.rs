@@ -84,6 +84,36 @@ impl ValueReferenceIndex {
     }
 }
 
+/// A Real variable's setter.
+type RealSetter<M> = fn(&mut M, f64);
+
+/// See `Instance::plain_real_inputs`.
+fn plain_real_inputs<M>(variables: &[Variable<M>]) -> Vec<Option<RealSetter<M>>> {
+    let mut table = Vec::new();
+    for v in variables {
+        let plain_input = v.causality == Causality::Input
+            && v.variability != Variability::Constant
+            && v.value_reference < MAX_DENSE_VALUE_REFERENCE;
+        if let (
+            true,
+            Value::Real {
+                set: Some(set),
+                min: None,
+                max: None,
+                ..
+            },
+        ) = (plain_input, &v.value)
+        {
+            let vr = v.value_reference as usize;
+            if table.len() <= vr {
+                table.resize(vr + 1, None);
+            }
+            table[vr] = Some(*set);
+        }
+    }
+    table
+}
+
 fn lookup(table: &[Option<u32>], vr: u32) -> Option<usize> {
     table
         .get(vr as usize)
@@ -107,6 +137,10 @@ pub struct Instance<M: Model> {
     /// the model stepped).
     outputs_dirty: bool,
     index: ValueReferenceIndex,
+    /// The setter of each Real input without bounds, by value reference. Such an input may be
+    /// set to any finite value in every state that allows `fmi2SetReal`, with nothing to validate
+    /// or roll back: the hot path of a master gets by with one table lookup per value.
+    plain_real_inputs: Vec<Option<RealSetter<M>>>,
     declaration: &'static FmuDeclaration<M>,
     /// Addresses of the FMU states this instance handed out and has not freed: a pointer the host
     /// passes back is checked against this list before it is dereferenced.
@@ -125,6 +159,7 @@ impl<M: Model> Instance<M> {
             stop_time: None,
             outputs_dirty: true,
             index: ValueReferenceIndex::build(declaration.variables),
+            plain_real_inputs: plain_real_inputs(declaration.variables),
             declaration,
             fmu_states: Vec::new(),
         }
@@ -345,7 +380,30 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// Writes the batch if every entry is a plain Real input with a finite value (see
+    /// `plain_real_inputs`); returns false, having written nothing, otherwise.
+    fn set_plain_real_inputs(&mut self, vrs: &[u32], values: &[f64]) -> bool {
+        let setter = |vr: u32| self.plain_real_inputs.get(vr as usize).copied().flatten();
+        let plain = vrs
+            .iter()
+            .zip(values)
+            .all(|(&vr, v)| v.is_finite() && setter(vr).is_some());
+        if !plain {
+            return false;
+        }
+        for (&vr, &value) in vrs.iter().zip(values) {
+            if let Some(set) = self.plain_real_inputs.get(vr as usize).copied().flatten() {
+                set(&mut self.model, value);
+            }
+        }
+        self.outputs_dirty = true;
+        true
+    }
+
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> CallResult {
+        if self.set_plain_real_inputs(vrs, values) {
+            return Ok(());
+        }
         let mut touches_parameter = false;
         for (&vr, &value) in vrs.iter().zip(values) {
             let i = self.settable(&self.index.real, "Real", vr)?;

@@ -12,7 +12,7 @@ use crate::snapshot::{StateReader, StateWriter};
 ///   in `validate`;
 /// - `compute_outputs` makes the outputs consistent with the current inputs and internal state
 ///   (direct feedthrough); the export layer calls it lazily, before a read that follows a write or
-///   a step;
+///   a step, and always before `do_step` (so a model may step with the outputs it computed);
 /// - `do_step` either succeeds or leaves the model as it was;
 /// - none of `compute_outputs`, `do_step` or the accessors allocates (the hot loop is
 ///   allocation-free).

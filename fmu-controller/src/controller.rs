@@ -111,6 +111,13 @@ impl ControllerInputs {
     pub fn vs_state(&self) -> SVector<f64, 5> {
         SVector::<f64, 5>::from_column_slice(&self.x[4..])
     }
+
+    /// True when every input is a finite number.
+    pub fn all_finite(&self) -> bool {
+        let reference =
+            |r: &Reference| r.value.is_finite() && r.rate.is_finite() && r.acceleration.is_finite();
+        self.x.iter().all(|v| v.is_finite()) && reference(&self.psi) && reference(&self.phi)
+    }
 }
 
 /// The internal state of the controller: 59 numbers (z 4+5, Xhat 4+5, Ahat 16+25) and whether
@@ -230,6 +237,19 @@ impl ControllerConfig {
         h: f64,
     ) -> ControllerOutputs {
         let outputs = self.outputs(state, inputs);
+        self.advance_with(state, inputs, &outputs, h);
+        outputs
+    }
+
+    /// [`ControllerConfig::advance`] with the outputs already computed for these `inputs` and
+    /// `state` (by [`ControllerConfig::outputs`]): the law is not evaluated a second time.
+    pub fn advance_with(
+        &self,
+        state: &mut ControllerState,
+        inputs: &ControllerInputs,
+        outputs: &ControllerOutputs,
+        h: f64,
+    ) {
         let (x_h, x_v) = (inputs.hs_state(), inputs.vs_state());
         if state.awaiting_first_measurement {
             state.hs.estimate.state = x_h;
@@ -240,7 +260,6 @@ impl ControllerConfig {
             .advance(&mut state.hs, &x_h, &inputs.psi, outputs.hs.limited, h);
         self.vs_subsystem()
             .advance(&mut state.vs, &x_v, &inputs.phi, outputs.vs.limited, h);
-        outputs
     }
 
     /// Checks the configuration as a whole; the error lists every problem found, each naming

@@ -192,9 +192,10 @@ impl Model for FiscFmu {
         self.outputs = self.evaluate_outputs();
     }
 
-    /// The controller is time-invariant: `time` is not used. Fails, leaving the model as it
-    /// was, for a non-positive or non-finite step, a non-finite input, or a state that would
-    /// become non-finite.
+    /// The controller is time-invariant: `time` is not used. Steps with the outputs of the last
+    /// `compute_outputs` (call it first when driving the model directly from Rust; the export
+    /// layer always does). Fails, leaving the model as it was, for a non-positive or non-finite
+    /// step, a non-finite input, or a state that would become non-finite.
     fn do_step(&mut self, _time: f64, step: f64) -> Result<(), String> {
         if !self.running {
             return Err("FISC: do_step before initialization".to_string());
@@ -204,15 +205,20 @@ impl Model for FiscFmu {
                 "FISC: the communication step must be positive and finite, got {step}"
             ));
         }
-        if let Some((name, value)) = self.first_non_finite_input() {
+        // The cheap check first: the named search runs only to word the error.
+        if !self.inputs.all_finite()
+            && let Some((name, value)) = self.first_non_finite_input()
+        {
             return Err(format!(
                 "FISC: input {name} is {value}, not a finite number"
             ));
         }
+        // `compute_outputs` ran for these inputs and this state (the `Model` contract: the export
+        // layer refreshes the outputs before every step), so the law is not evaluated twice.
         let mut state = self.controller.state;
         self.controller
             .config
-            .advance(&mut state, &self.inputs, step);
+            .advance_with(&mut state, &self.inputs, &self.outputs.law, step);
         if !state.is_finite() {
             return Err(format!(
                 "FISC: the internal state would become non-finite with step {step}; \

@@ -40,13 +40,17 @@ impl Adaptation {
         match self {
             Self::Frozen => SMatrix::zeros(),
             Self::FullMatrix => SMatrix::repeat(1.0),
-            Self::Masked => SMatrix::from_fn(|row, column| {
-                if masked_entries.contains(&(row, column)) {
-                    1.0
-                } else {
-                    0.0
+            // Built on every control step (the subsystem is derived from the configuration):
+            // set the listed entries rather than search the list for each of the N^2.
+            Self::Masked => {
+                let mut mask = SMatrix::zeros();
+                for &(row, column) in masked_entries {
+                    if row < N && column < N {
+                        mask[(row, column)] = 1.0;
+                    }
                 }
-            }),
+                mask
+            }
         }
     }
 }

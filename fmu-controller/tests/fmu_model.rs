@@ -307,6 +307,7 @@ fn declared_dependencies_match_the_computation() {
         set_boolean(&mut base, "velocity_reference", velocity_reference);
         base.initialize(0.0).unwrap();
         set_inputs(&mut base, &inputs_at(100));
+        base.compute_outputs();
         base.do_step(0.0, 1e-3).unwrap();
         for output in OUTPUTS {
             let mut m = base.clone();
@@ -521,13 +522,10 @@ fn first_step_takes_xhat_from_the_measurement() {
     let mut model = initialized();
     let nominal = NominalPlant::default().elevation_jacobian();
     set_inputs(&mut model, &inputs_at(500));
-    // The u_k the step holds: the outputs for the inputs now (do_step computes them itself when
-    // nobody read them).
-    let u = {
-        let mut probe = model.clone();
-        probe.compute_outputs();
-        probe.outputs().hs.limited
-    };
+    // The u_k the step holds: the outputs for the inputs now (the Model contract: outputs are
+    // computed before every step).
+    model.compute_outputs();
+    let u = model.outputs().hs.limited;
     model.do_step(0.0, 1e-3).unwrap();
     // e(0) = X - Xhat(0) = 0, so Ahat does not move in the first step ...
     assert_eq!(model.controller().hs_system_matrix(), nominal);
@@ -538,6 +536,7 @@ fn first_step_takes_xhat_from_the_measurement() {
     let expected = x + (nominal * x + b * u) * 1e-3;
     let xhat = model.controller().state.hs.estimate.state;
     assert!((xhat - expected).norm() < 1e-14, "{xhat} vs {expected}");
+    model.compute_outputs();
     model.do_step(1e-3, 1e-3).unwrap();
     assert_ne!(model.controller().hs_system_matrix(), nominal);
 }
@@ -597,6 +596,7 @@ fn variable_step_sizes_are_accepted() {
         .enumerate()
     {
         set_inputs(&mut model, &inputs_at(k));
+        model.compute_outputs();
         model.do_step(t, h).unwrap();
         t += h;
     }

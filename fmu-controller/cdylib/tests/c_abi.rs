@@ -89,6 +89,7 @@ fn instances_on_two_threads_are_independent_and_correct() {
             model
                 .set_by_name(SPEC.input, PresetValue::Real(SPEC.input_value))
                 .unwrap();
+            model.compute_outputs();
             model.do_step(k as f64 * h, h).unwrap();
             model.compute_outputs();
             expected.push(model.outputs().hs.limited);

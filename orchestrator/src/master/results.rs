@@ -126,15 +126,14 @@ impl Results {
     }
 }
 
-/// Rust's float formatting is the shortest representation that round-trips; plain notation for
-/// ordinary magnitudes, exponent notation for tiny and huge ones (plain would print hundreds of
-/// digits).
+/// The shortest representation that reads back to the same bits (`ryu`: plain for ordinary
+/// magnitudes, exponent notation for tiny and huge ones), several times faster than `{}` through
+/// `fmt` — a 50 s run at 1 ms writes 1.6 million numbers. Non-finite values as Rust prints them.
 fn write_number(writer: &mut impl Write, value: f64) -> std::io::Result<()> {
-    let magnitude = value.abs();
-    if value == 0.0 || !value.is_finite() || (1e-5..1e16).contains(&magnitude) {
-        write!(writer, "{value}")
+    if value.is_finite() {
+        writer.write_all(ryu::Buffer::new().format_finite(value).as_bytes())
     } else {
-        write!(writer, "{value:e}")
+        write!(writer, "{value}")
     }
 }
 
