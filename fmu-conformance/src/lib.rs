@@ -675,3 +675,52 @@ pub fn state_across_processes_child(subject: &Subject, spec: &Spec) -> Result<()
     let text: Vec<String> = outputs.iter().map(|v| v.to_bits().to_string()).collect();
     std::fs::write(&output_file, text.join(" ")).map_err(|e| e.to_string())
 }
+
+/// Emits the `#[test]` functions of every check above for one FMU: `subject` is an expression
+/// that builds the [`Subject`] (evaluated in each test), `spec` a [`Spec`].
+///
+/// ```ignore
+/// fmu_conformance::c_abi_tests!(subject(), SPEC);
+/// ```
+#[macro_export]
+macro_rules! c_abi_tests {
+    ($subject:expr, $spec:expr) => {
+        #[test]
+        fn instantiate_refuses_wrong_guid_model_exchange_and_null_callbacks() {
+            $crate::check_instantiate_refusals(&$subject).unwrap();
+        }
+
+        #[test]
+        fn the_state_machine_refuses_calls_in_the_wrong_state() {
+            $crate::check_state_machine(&$subject, &$spec).unwrap();
+        }
+
+        #[test]
+        fn every_misuse_is_an_error_and_the_instance_survives_reset() {
+            $crate::check_misuse(&$subject, &$spec).unwrap();
+        }
+
+        #[test]
+        fn a_bad_parameter_is_refused_at_initialization() {
+            $crate::check_invalid_parameter(&$subject, &$spec).unwrap();
+        }
+
+        #[test]
+        fn fmu_state_gives_bit_identical_continuations() {
+            $crate::check_fmu_state(&$subject, &$spec).unwrap();
+        }
+
+        #[test]
+        fn serialized_state_restores_in_another_process() {
+            $crate::check_state_across_processes(&$subject, &$spec, "child_process_continuation")
+                .unwrap();
+        }
+
+        /// Run by `serialized_state_restores_in_another_process` in a child process.
+        #[test]
+        #[ignore = "started by serialized_state_restores_in_another_process"]
+        fn child_process_continuation() {
+            $crate::state_across_processes_child(&$subject, &$spec).unwrap();
+        }
+    };
+}

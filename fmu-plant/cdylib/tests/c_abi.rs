@@ -22,43 +22,7 @@ fn subject() -> Subject {
     Subject::from_cargo_build("ce150_fmu", &xml).unwrap()
 }
 
-#[test]
-fn instantiate_refuses_wrong_guid_model_exchange_and_null_callbacks() {
-    fmu_conformance::check_instantiate_refusals(&subject()).unwrap();
-}
-
-#[test]
-fn the_state_machine_refuses_calls_in_the_wrong_state() {
-    fmu_conformance::check_state_machine(&subject(), &SPEC).unwrap();
-}
-
-#[test]
-fn every_misuse_is_an_error_and_the_instance_survives_reset() {
-    fmu_conformance::check_misuse(&subject(), &SPEC).unwrap();
-}
-
-#[test]
-fn a_bad_parameter_is_refused_at_initialization() {
-    fmu_conformance::check_invalid_parameter(&subject(), &SPEC).unwrap();
-}
-
-#[test]
-fn fmu_state_gives_bit_identical_continuations() {
-    fmu_conformance::check_fmu_state(&subject(), &SPEC).unwrap();
-}
-
-#[test]
-fn serialized_state_restores_in_another_process() {
-    fmu_conformance::check_state_across_processes(&subject(), &SPEC, "child_process_continuation")
-        .unwrap();
-}
-
-/// Run by `serialized_state_restores_in_another_process` in a child process.
-#[test]
-#[ignore = "started by serialized_state_restores_in_another_process"]
-fn child_process_continuation() {
-    fmu_conformance::state_across_processes_child(&subject(), &SPEC).unwrap();
-}
+fmu_conformance::c_abi_tests!(subject(), SPEC);
 
 /// Two instances with different parameters, on two threads at once, each give the trajectory the
 /// model gives in process with its parameters (bit for bit: same code, same operations).

@@ -9,9 +9,9 @@ use std::path::{Path, PathBuf};
 
 use crate::experiments::scenarios;
 use crate::master::{Signal, Signals};
-use crate::system::{ParameterValue, bind_value, read_ssv};
+use crate::system::{Location, ParameterValue, read_ssv};
 
-use super::system_run::{self, OpenSystem, SystemRun};
+use super::system_run::{self, OpenSystem};
 use super::{CliError, CliResult, ScenarioArgs, report};
 
 /// The repository the binary was built from.
@@ -57,22 +57,13 @@ fn apply_preset(open: &mut OpenSystem, controller: usize, name: &str) -> CliResu
         )));
     }
     let set = read_ssv(&file)?;
-    let md = open.fmus[controller].model_description();
     for parameter in &set.parameters {
-        let index = md
-            .model_variables
-            .iter()
-            .position(|v| v.name == parameter.name)
-            .ok_or_else(|| {
-                CliError(format!(
-                    "preset {name}: the controller has no variable {}",
-                    parameter.name
-                ))
-            })?;
-        let bound = bind_value(md, index, &parameter.value, &parameter.location)?;
-        let parameters = &mut open.system.components[controller].parameters;
-        parameters.retain(|p| p.name != bound.name);
-        parameters.push(bound);
+        open.set_value(
+            controller,
+            &parameter.name,
+            &parameter.value,
+            &parameter.location,
+        )?;
     }
     Ok(())
 }
@@ -91,22 +82,9 @@ pub fn scenario(args: &ScenarioArgs, quiet: bool) -> CliResult {
     let controller = open.component("controller")?;
     apply_preset(&mut open, controller, &args.preset)?;
     if let Some(law) = args.switching {
-        let md = open.fmus[controller].model_description();
-        let index = md
-            .model_variables
-            .iter()
-            .position(|v| v.name == "switching")
-            .ok_or_else(|| CliError("the controller has no parameter \"switching\"".into()))?;
-        let location = crate::system::Location::file(Path::new("--switching"));
-        let bound = bind_value(
-            md,
-            index,
-            &ParameterValue::Enumeration(law.item().to_string()),
-            &location,
-        )?;
-        let parameters = &mut open.system.components[controller].parameters;
-        parameters.retain(|p| p.name != bound.name);
-        parameters.push(bound);
+        let value = ParameterValue::Enumeration(law.item().to_string());
+        let location = Location::file(Path::new("--switching"));
+        open.set_value(controller, "switching", &value, &location)?;
     }
     open.apply_start_values(&a.start_values)?;
 
@@ -124,18 +102,7 @@ pub fn scenario(args: &ScenarioArgs, quiet: bool) -> CliResult {
         }
     }
     let settings = system_run::settings(&open.system, a, Some(scenario.stop_time))?;
-    let (results, elapsed) = system_run::run_master(
-        &open,
-        signals,
-        settings.clone(),
-        a.outputs.log_fmi_calls,
-        quiet,
-    )?;
-    let run = SystemRun {
-        results,
-        settings,
-        elapsed,
-    };
+    let run = system_run::run_master(&open, signals, settings, a.outputs.log_fmi_calls, quiet)?;
     let switching = args
         .switching
         .map_or("takagi_sugeno (FMU default)", |s| s.item());

@@ -44,8 +44,9 @@ pub fn simulate(args: &SimulateArgs, quiet: bool) -> CliResult {
     let mut signals = Signals::new();
     system_run::add_input_file(&mut signals, args.input_file.as_deref())?;
     let settings = MasterSettings::new(start, stop, interval);
-    let (mut results, _) =
-        system_run::run_master(&open, signals, settings, args.outputs.log_fmi_calls, quiet)?;
+    let mut results =
+        system_run::run_master(&open, signals, settings, args.outputs.log_fmi_calls, quiet)?
+            .results;
     let prefix = format!("{name}.");
     results.rename_columns(|column| column.strip_prefix(&prefix).unwrap_or(column).to_string());
     match &args.outputs.output_file {

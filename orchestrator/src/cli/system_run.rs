@@ -8,7 +8,8 @@ use std::time::{Duration, Instant};
 use crate::importer::{CallTrace, CallTraceStyle, Fmu, Instance, InstantiateOptions};
 use crate::master::{Algorithm, CsvInput, Master, MasterSettings, Results, Signals};
 use crate::system::{
-    FmuLocator, LoadedSystem, Location, ResolvedSystem, bind_text_value, load_system, resolve,
+    BoundParameter, FmuLocator, LoadedSystem, Location, ParameterValue, ResolvedSystem,
+    bind_text_value, bind_value, load_system, resolve,
 };
 
 use super::progress::ProgressBar;
@@ -92,8 +93,15 @@ impl OpenSystem {
         })
     }
 
-    /// Sets `name` of component `component` to `text` before initialization (after the system's
-    /// own parameter values, so it wins).
+    /// Gives `component` a value before initialization, after the system's own parameter values
+    /// (so it wins over them, and over an earlier value for the same variable).
+    fn bind(&mut self, component: usize, bound: BoundParameter) {
+        let parameters = &mut self.system.components[component].parameters;
+        parameters.retain(|p| p.name != bound.name);
+        parameters.push(bound);
+    }
+
+    /// Sets `name` of component `component` to `text` (parsed by the variable's type).
     pub fn set_start_value(
         &mut self,
         component: usize,
@@ -103,9 +111,33 @@ impl OpenSystem {
     ) -> CliResult {
         let md = self.fmus[component].model_description();
         let bound = bind_text_value(md, name, text, &Location::file(Path::new(origin)))?;
-        let parameters = &mut self.system.components[component].parameters;
-        parameters.retain(|p| p.name != bound.name);
-        parameters.push(bound);
+        self.bind(component, bound);
+        Ok(())
+    }
+
+    /// Sets `name` of component `component` to a parameter-set value; `location` says where the
+    /// value comes from (an .ssv file, an option).
+    pub fn set_value(
+        &mut self,
+        component: usize,
+        name: &str,
+        value: &ParameterValue,
+        location: &Location,
+    ) -> CliResult {
+        let md = self.fmus[component].model_description();
+        let index = md
+            .model_variables
+            .iter()
+            .position(|v| v.name == name)
+            .ok_or_else(|| {
+                CliError(format!(
+                    "{}: the component {} has no variable {name}",
+                    location.file.display(),
+                    self.system.components[component].name
+                ))
+            })?;
+        let bound = bind_value(md, index, value, location)?;
+        self.bind(component, bound);
         Ok(())
     }
 
@@ -152,7 +184,7 @@ pub fn run_master(
     settings: MasterSettings,
     log_fmi_calls: bool,
     quiet: bool,
-) -> CliResult<(Results, Duration)> {
+) -> CliResult<SystemRun> {
     let names: Vec<&str> = open
         .system
         .components
@@ -160,15 +192,10 @@ pub fn run_master(
         .map(|c| c.name.as_str())
         .collect();
     let units = instantiate(&open.fmus, &names, log_fmi_calls)?;
-    let mut master = Master::new(&open.system, units, signals, settings)?;
+    let mut master = Master::new(&open.system, units, signals, settings.clone())?;
     if !quiet {
-        for warning in open
-            .system
-            .warnings
-            .iter()
-            .map(ToString::to_string)
-            .chain(master.warnings().iter().cloned())
-        {
+        let system_warnings = open.system.warnings.iter().map(ToString::to_string);
+        for warning in system_warnings.chain(master.warnings().iter().cloned()) {
             eprintln!("orchestrator: warning: {warning}");
         }
     }
@@ -177,7 +204,11 @@ pub fn run_master(
     let results = master.run_with_progress(|p| bar.update(p.fraction(), p.time))?;
     let elapsed = started.elapsed();
     bar.finish();
-    Ok((results, elapsed))
+    Ok(SystemRun {
+        results,
+        settings,
+        elapsed,
+    })
 }
 
 /// The settings of a system run from the command line and the system's DefaultExperiment.
@@ -224,18 +255,7 @@ pub fn run_command(args: &RunArgs, quiet: bool) -> CliResult {
     let mut signals = Signals::new();
     add_input_file(&mut signals, a.input_file.as_deref())?;
     let settings = settings(&open.system, a, None)?;
-    let (results, elapsed) = run_master(
-        &open,
-        signals,
-        settings.clone(),
-        a.outputs.log_fmi_calls,
-        quiet,
-    )?;
-    let run = SystemRun {
-        results,
-        settings,
-        elapsed,
-    };
+    let run = run_master(&open, signals, settings, a.outputs.log_fmi_calls, quiet)?;
     report::write(
         &run,
         None,
