@@ -242,6 +242,9 @@ fn entry_relative_path(name: &str) -> Result<PathBuf, &'static str> {
     Ok(relative)
 }
 
+/// The most an FMU may unpack to, all entries together (by their declared sizes).
+const MAX_UNPACKED_SIZE: u64 = 4 << 30;
+
 /// File type bits of a Unix mode.
 const S_IFMT: u32 = 0o170_000;
 /// Symbolic link.
@@ -262,9 +265,18 @@ fn extract(archive_path: &Path, into: &Path) -> Result<(), ImportError> {
     let mut archive = zip::ZipArchive::new(io::BufReader::new(file)).map_err(not_a_zip)?;
 
     let mut entries = Vec::with_capacity(archive.len());
+    let mut unpacked_size: u64 = 0;
     for index in 0..archive.len() {
         let entry = archive.by_index_raw(index).map_err(not_a_zip)?;
         let name = entry.name().to_owned();
+        unpacked_size = unpacked_size.saturating_add(entry.size());
+        if unpacked_size > MAX_UNPACKED_SIZE {
+            return Err(ImportError::UnsafeEntry {
+                path: archive_path.to_path_buf(),
+                entry: name,
+                reason: "makes the archive unpack to more than 4 GiB (a zip bomb?)",
+            });
+        }
         let unsafe_entry = |reason| ImportError::UnsafeEntry {
             path: archive_path.to_path_buf(),
             entry: name.clone(),
@@ -300,9 +312,22 @@ fn extract(archive_path: &Path, into: &Path) -> Result<(), ImportError> {
             fs::create_dir_all(parent).map_err(io_error)?;
         }
         let mut entry = archive.by_index(index).map_err(not_a_zip)?;
+        let declared = entry.size();
         let mut output = fs::File::create(&target).map_err(io_error)?;
-        // Decompression errors (a corrupt entry, a CRC mismatch) surface here as io errors.
-        io::copy(&mut entry, &mut output).map_err(io_error)?;
+        // Decompression errors (a corrupt entry, a CRC mismatch) surface here as io errors. Never
+        // write more than the entry declares: the size check above relies on the declarations.
+        let written = io::copy(
+            &mut io::Read::take(&mut entry, declared.saturating_add(1)),
+            &mut output,
+        )
+        .map_err(io_error)?;
+        if written > declared {
+            return Err(ImportError::UnsafeEntry {
+                path: archive_path.to_path_buf(),
+                entry: relative.display().to_string(),
+                reason: "holds more data than its header declares",
+            });
+        }
     }
     Ok(())
 }
