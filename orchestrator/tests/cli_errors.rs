@@ -240,6 +240,28 @@ fn an_fmu_whose_binary_is_not_a_library_is_refused() {
     assert_mentions(&message, &["cannot load", "Lonely."]);
 }
 
+/// `info` reads the model description only (like `fmpy info`): the broken binary that
+/// `simulate` refuses does not stop it.
+#[test]
+fn info_inspects_an_fmu_whose_binary_is_broken() {
+    let dir = tempfile::tempdir().unwrap();
+    write_zip(
+        &dir.path().join("badlib.fmu"),
+        &[
+            ("modelDescription.xml", MODEL_DESCRIPTION.as_bytes()),
+            (&platform_binary("Lonely"), b"not an ELF file"),
+        ],
+    );
+    let output = run(&["info", "badlib.fmu"], dir.path());
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("Lonely"), "{stdout}");
+}
+
 #[test]
 fn a_missing_fmu_file_is_refused() {
     let dir = tempfile::tempdir().unwrap();

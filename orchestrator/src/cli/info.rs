@@ -1,11 +1,11 @@
 //! `orchestrator info FMU`: what `fmpy info` shows (model info, default experiment, the inputs,
-//! outputs and parameters).
+//! outputs and parameters), read without loading the FMU's binary.
 
 use std::path::Path;
 
 use model_description::Causality;
 
-use crate::importer::Fmu;
+use crate::importer::inspect;
 
 use super::CliResult;
 
@@ -17,29 +17,19 @@ fn number(value: Option<f64>) -> String {
     value.map_or("None".to_string(), |v| v.to_string())
 }
 
-/// The platform folders under `binaries/`.
-fn platforms(unpacked: &Path) -> Vec<String> {
-    let mut found: Vec<String> = std::fs::read_dir(unpacked.join("binaries"))
-        .map(|dir| {
-            dir.filter_map(|e| e.ok())
-                .filter(|e| e.path().is_dir())
-                .filter_map(|e| e.file_name().to_str().map(str::to_string))
-                .collect()
-        })
-        .unwrap_or_default();
-    found.sort();
-    found
-}
-
 pub fn info(path: &Path) -> CliResult {
     use std::fmt::Write;
     let mut out = String::new();
-    let fmu = Fmu::open(path)?;
-    let md = fmu.model_description();
-    let cs = fmu.co_simulation();
-    let mut kinds = vec!["Co-Simulation"];
+    let info = inspect(path)?;
+    let md = &info.model_description;
+    let no_co_simulation = model_description::CoSimulation::default();
+    let cs = md.co_simulation.as_ref().unwrap_or(&no_co_simulation);
+    let mut kinds = Vec::new();
     if md.has_model_exchange {
-        kinds.insert(0, "Model Exchange");
+        kinds.push("Model Exchange");
+    }
+    if md.co_simulation.is_some() {
+        kinds.push("Co-Simulation");
     }
     let _ = writeln!(out, "\nModel Info\n");
     let _ = writeln!(out, "  {:<18} {}", "FMI Version", md.fmi_version);
@@ -52,12 +42,7 @@ pub fn info(path: &Path) -> CliResult {
         "Description",
         or_none(md.description.as_deref())
     );
-    let _ = writeln!(
-        out,
-        "  {:<18} {}",
-        "Platforms",
-        platforms(fmu.unpack_dir()).join(", ")
-    );
+    let _ = writeln!(out, "  {:<18} {}", "Platforms", info.platforms.join(", "));
     let _ = writeln!(
         out,
         "  {:<18} {}",

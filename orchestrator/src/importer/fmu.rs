@@ -110,33 +110,7 @@ impl Fmu {
 
     fn from_unpacked(source: &Path, dir: UnpackDir) -> Result<Fmu, ImportError> {
         let root = dir.path();
-        let description_path = root.join("modelDescription.xml");
-        let bytes = match fs::read(&description_path) {
-            Ok(bytes) => bytes,
-            Err(error) if error.kind() == io::ErrorKind::NotFound => {
-                return Err(ImportError::MissingModelDescription {
-                    path: source.to_path_buf(),
-                });
-            }
-            Err(error) => {
-                return Err(ImportError::Io {
-                    path: source.to_path_buf(),
-                    action: "reading modelDescription.xml".to_owned(),
-                    source: error,
-                });
-            }
-        };
-        let text =
-            std::str::from_utf8(&bytes).map_err(|_| ImportError::ModelDescriptionNotUtf8 {
-                path: source.to_path_buf(),
-            })?;
-        // A UTF-8 byte order mark is allowed in XML; the reader wants text after it.
-        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let model_description =
-            ModelDescription::from_xml(text).map_err(|error| ImportError::ModelDescription {
-                path: source.to_path_buf(),
-                source: error,
-            })?;
+        let model_description = read_description(source, root)?;
         let Some(co_simulation) = model_description.co_simulation.clone() else {
             return Err(ImportError::NotCoSimulation {
                 path: source.to_path_buf(),
@@ -240,6 +214,75 @@ fn entry_relative_path(name: &str) -> Result<PathBuf, &'static str> {
         }
     }
     Ok(relative)
+}
+
+/// What `orchestrator info` shows of an FMU without loading its binary (like `fmpy info`): the
+/// model description and the platform folders under `binaries/`.
+#[derive(Debug)]
+pub struct FmuInfo {
+    pub model_description: ModelDescription,
+    pub platforms: Vec<String>,
+}
+
+/// Reads an `.fmu` for inspection: extracted (with the same safety checks as [`Fmu::open`]) into
+/// a temporary directory that is removed again; nothing is loaded or executed, so an FMU with a
+/// broken or foreign binary can still be inspected.
+pub fn inspect(path: &Path) -> Result<FmuInfo, ImportError> {
+    let dir = tempfile::Builder::new()
+        .prefix("orchestrator-info-")
+        .tempdir()
+        .map_err(|source| ImportError::Io {
+            path: path.to_path_buf(),
+            action: "creating a temporary directory to extract into".to_owned(),
+            source,
+        })?;
+    extract(path, dir.path())?;
+    let model_description = read_description(path, dir.path())?;
+    let mut platforms: Vec<String> = fs::read_dir(dir.path().join("binaries"))
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok())
+                .filter(|e| e.path().is_dir())
+                .filter_map(|e| e.file_name().to_str().map(str::to_string))
+                .collect()
+        })
+        .unwrap_or_default();
+    platforms.sort();
+    Ok(FmuInfo {
+        model_description,
+        platforms,
+    })
+}
+
+/// Reads and parses `root/modelDescription.xml`; `source` names the FMU in errors.
+fn read_description(source: &Path, root: &Path) -> Result<ModelDescription, ImportError> {
+    let description_path = root.join("modelDescription.xml");
+    let bytes = match fs::read(&description_path) {
+        Ok(bytes) => bytes,
+        Err(error) if error.kind() == io::ErrorKind::NotFound => {
+            return Err(ImportError::MissingModelDescription {
+                path: source.to_path_buf(),
+            });
+        }
+        Err(error) => {
+            return Err(ImportError::Io {
+                path: source.to_path_buf(),
+                action: "reading modelDescription.xml".to_owned(),
+                source: error,
+            });
+        }
+    };
+    let text = std::str::from_utf8(&bytes).map_err(|_| ImportError::ModelDescriptionNotUtf8 {
+        path: source.to_path_buf(),
+    })?;
+    // A UTF-8 byte order mark is allowed in XML; the reader wants text after it.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let model_description =
+        ModelDescription::from_xml(text).map_err(|error| ImportError::ModelDescription {
+            path: source.to_path_buf(),
+            source: error,
+        })?;
+    Ok(model_description)
 }
 
 /// The most an FMU may unpack to, all entries together (by their declared sizes).

@@ -40,7 +40,7 @@ mod library;
 mod trace;
 
 pub use error::{FmiError, FmiErrorKind, ImportError};
-pub use fmu::{Fmu, PLATFORM};
+pub use fmu::{Fmu, FmuInfo, PLATFORM, inspect};
 pub use instance::{FmuState, Instance, InstantiateOptions};
 pub use library::{Fmi2Functions, preload_global_library};
 pub use trace::{CallTrace, CallTraceSink, CallTraceStyle};
