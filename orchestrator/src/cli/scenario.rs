@@ -33,7 +33,12 @@ pub fn packaged_fmus() -> Vec<PathBuf> {
 fn apply_preset(open: &mut OpenSystem, controller: usize, name: &str) -> CliResult {
     let resources = open.fmus[controller].unpack_dir().join("resources");
     let file = resources.join(format!("{name}.ssv"));
-    if !file.exists() {
+    // A preset is a file name in resources/, never a path.
+    let plain_name = !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if !plain_name || !file.exists() {
         let mut available: Vec<String> = std::fs::read_dir(&resources)
             .map(|dir| {
                 dir.filter_map(|e| e.ok())
