@@ -13,51 +13,22 @@
 #[allow(dead_code)]
 mod monolithic;
 
-use std::path::{Path, PathBuf};
-
 use fmu_plant::Ce150Parameters;
 use monolithic::{
     ALL_COLUMNS, Record, ScenarioSignals, Trajectory, controller_config, simulate, step_count,
 };
+mod packaged;
+
 use orchestrator::experiments::scenarios;
-use orchestrator::importer::{Fmu, Instance};
+use orchestrator::importer::Instance;
 use orchestrator::master::{Master, MasterSettings, Results, Signal, Signals};
-use orchestrator::system::{
-    FmuLocator, Location, ResolvedSystem, bind_value, load_system, read_ssv, resolve,
-};
-
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-/// The bundled system and its two FMUs, or `None` (with a note) when they are not built.
-fn packaged_system() -> Option<(ResolvedSystem, Vec<Fmu>)> {
-    let loaded = load_system(&workspace().join("systems/ce150-fisc.ssd")).unwrap();
-    let locator = FmuLocator {
-        search_path: vec![workspace().join("target/fmu")],
-        ..FmuLocator::default()
-    };
-    let paths = match locator.locate_all(&loaded.description) {
-        Ok(paths) => paths,
-        Err(e) => {
-            if std::env::var_os("ORCHESTRATOR_REQUIRE_FMUS").is_some() {
-                panic!("{e}");
-            }
-            eprintln!("skipped: the packaged FMUs are missing ({e}); run `cargo xtask fmus`");
-            return None;
-        }
-    };
-    let fmus: Vec<Fmu> = paths.iter().map(|p| Fmu::open(p).unwrap()).collect();
-    let models: Vec<_> = fmus.iter().map(Fmu::model_description).collect();
-    let system = resolve(&loaded.description, &models).unwrap();
-    Some((system, fmus))
-}
+use orchestrator::system::{Location, bind_value, read_ssv};
 
 /// What `orchestrator scenario NAME --preset PRESET --step-size h` runs: the bundled system
 /// with the preset's `.ssv` from FISC.fmu's resources bound on the controller, the scenario's
 /// signals on every system input, Gauss-Seidel.
 fn orchestrator_run(scenario: &str, preset: &str, step_size: f64) -> Option<Results> {
-    let (mut system, fmus) = packaged_system()?;
+    let (mut system, fmus) = packaged::packaged_system()?;
     let controller = system.component_index("controller").unwrap();
     let ssv = fmus[controller]
         .unpack_dir()

@@ -7,39 +7,17 @@
 //! print "skipped", unless ORCHESTRATOR_REQUIRE_FMUS is set, in which case they fail.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use std::path::{Path, PathBuf};
+mod packaged;
 
 use orchestrator::importer::{Fmu, Instance};
 use orchestrator::master::{
     Algorithm, CoSimulationUnit, Master, MasterSettings, Results, Signal, Signals,
 };
-use orchestrator::system::{FmuLocator, ResolvedSystem, load_system, resolve};
-
-fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
+use orchestrator::system::ResolvedSystem;
 
 /// The two FMUs, or `None` (with a note) when they are not built.
 fn fmus() -> Option<(ResolvedSystem, Vec<Fmu>)> {
-    let loaded = load_system(&workspace().join("systems/ce150-fisc.ssd")).unwrap();
-    let locator = FmuLocator {
-        search_path: vec![workspace().join("target/fmu")],
-        ..FmuLocator::default()
-    };
-    let paths = match locator.locate_all(&loaded.description) {
-        Ok(paths) => paths,
-        Err(e) => {
-            if std::env::var_os("ORCHESTRATOR_REQUIRE_FMUS").is_some() {
-                panic!("{e}");
-            }
-            eprintln!("skipped: {e}");
-            return None;
-        }
-    };
-    let fmus: Vec<Fmu> = paths.iter().map(|p| Fmu::open(p).unwrap()).collect();
-    let models: Vec<_> = fmus.iter().map(Fmu::model_description).collect();
-    let system = resolve(&loaded.description, &models).unwrap();
-    Some((system, fmus))
+    packaged::packaged_system()
 }
 
 fn instances(fmus: &[Fmu], system: &ResolvedSystem) -> Vec<Instance> {
