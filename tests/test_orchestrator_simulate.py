@@ -79,7 +79,7 @@ def pythonfmu_fmus(pythonfmu_dir: Path | None) -> list[FmuUnderTest]:
         pythonfmu_dir = BUILT_PYTHONFMU_DIR
     if pythonfmu_dir is None:
         pytest.skip("no pythonfmu FMUs: set ORCHESTRATOR_TEST_PYTHONFMU_DIR (build them with "
-                    "orchestrator/tests/data/pythonfmu/build.sh tests/.venv/bin/python DIR)")
+                    "orchestrator/import/tests/data/pythonfmu/build.sh tests/.venv/bin/python DIR)")
     fmus = sorted(Path(pythonfmu_dir).glob("*.fmu"))
     assert fmus, f"no .fmu in {pythonfmu_dir}"
     libpython = (Path(pythonfmu_dir) / "libpython.txt").read_text().strip()

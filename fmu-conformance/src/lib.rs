@@ -17,9 +17,9 @@ use std::ffi::CString;
 use std::path::PathBuf;
 use std::ptr;
 
+use fmi_import::{FmiError, Fmu, Instance};
 use fmi2_abi::*;
 use model_description::ModelDescription;
-use orchestrator::importer::{FmiError, Fmu, Instance};
 
 /// An FMU under test.
 pub struct Subject {
@@ -66,7 +66,7 @@ impl Subject {
             .as_ref()
             .map(|cs| cs.model_identifier.clone())
             .ok_or("the model description has no CoSimulation element")?;
-        let (platform, ext) = orchestrator::importer::PLATFORM.ok_or("unsupported platform")?;
+        let (platform, ext) = fmi_import::PLATFORM.ok_or("unsupported platform")?;
         let built = built_library(&match ext {
             "dll" => format!("{library}.dll"),
             _ => format!("lib{library}.{ext}"),

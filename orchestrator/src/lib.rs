@@ -1,13 +1,8 @@
-//! The orchestrator: a generic FMI 2.0 Co-Simulation master.
-//!
-//! A pipeline, one module per stage (see ARCHITECTURE.md):
-//! - [`importer`]: open a `.fmu`, load its library, a safe typed API over an instance;
-//! - [`system`]: the SSP system description (components, connections, parameter values);
-//! - [`master`]: the master algorithms (Gauss-Seidel, Jacobi) over a flat buffer of values;
-//! - [`experiments`]: the CE150 scenarios, metrics and plots;
-//! - [`cli`]: the command-line tool (`simulate`, `run`, `scenario`, `info`).
+//! The `orchestrator` command-line tool: a thin layer over the crates that do the work
+//! (see ARCHITECTURE.md):
+//! - [`fmi_import`]: open a `.fmu`, load its library, a safe typed API over an instance;
+//! - [`ssp_system`]: SSP systems (components, connections, parameter values);
+//! - [`cosim_master`]: the master algorithms over a flat buffer of values;
+//! - [`ce150_study`]: the CE150 scenarios, metrics and figures;
+//! - [`cli`]: the commands (`simulate`, `run`, `scenario`, `compare`, `info`).
 pub mod cli;
-pub mod experiments;
-pub mod importer;
-pub mod master;
-pub mod system;

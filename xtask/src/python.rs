@@ -88,7 +88,7 @@ pub fn add_runtime_env(command: &mut Command, venv: &Venv) {
 pub fn build_pythonfmu_fmus(venv: &Venv) -> Result<PathBuf, String> {
     let root = workspace_root();
     let out = root.join("target").join("pythonfmu");
-    let script = root.join("orchestrator/tests/data/pythonfmu/build.sh");
+    let script = root.join("orchestrator/import/tests/data/pythonfmu/build.sh");
     if !script.exists() {
         return Err(format!("{} is missing", script.display()));
     }

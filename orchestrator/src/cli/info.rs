@@ -5,7 +5,7 @@ use std::path::Path;
 
 use model_description::Causality;
 
-use crate::importer::inspect;
+use fmi_import::inspect;
 
 use super::CliResult;
 

@@ -2,10 +2,10 @@
 
 use std::path::Path;
 
-use crate::experiments::metrics::{self, AxisMetrics, AxisSamples};
-use crate::experiments::plot;
-use crate::experiments::scenarios::Scenario;
-use crate::master::Results;
+use ce150_study::metrics::{self, AxisMetrics, AxisSamples};
+use ce150_study::plot;
+use ce150_study::scenarios::Scenario;
+use cosim_master::Results;
 
 use super::system_run::SystemRun;
 use super::{CliError, CliResult, SystemArgs};

@@ -7,9 +7,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::experiments::scenarios;
-use crate::master::{Signal, Signals};
-use crate::system::{Location, ParameterValue, read_ssv};
+use ce150_study::scenarios;
+use cosim_master::{Signal, Signals};
+use ssp_system::{Location, ParameterValue, read_ssv};
 
 use super::system_run::{self, OpenSystem};
 use super::{CliError, CliResult, ScenarioArgs, report};

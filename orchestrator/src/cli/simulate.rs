@@ -5,9 +5,9 @@
 //! convention. The results have `time` and one column per output (and per input fed from the
 //! file), named as in the FMU.
 
-use crate::importer::Fmu;
-use crate::master::{MasterSettings, Signals};
-use crate::system::ResolvedSystem;
+use cosim_master::{MasterSettings, Signals};
+use fmi_import::Fmu;
+use ssp_system::ResolvedSystem;
 
 use super::system_run::{self, OpenSystem};
 use super::{CliError, CliResult, SimulateArgs, split_assignment};

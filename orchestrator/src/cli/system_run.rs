@@ -5,9 +5,9 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use crate::importer::{CallTrace, CallTraceStyle, Fmu, Instance, InstantiateOptions};
-use crate::master::{Algorithm, CsvInput, Master, MasterSettings, Results, Signals};
-use crate::system::{
+use cosim_master::{Algorithm, CsvInput, Master, MasterSettings, Results, Signals};
+use fmi_import::{CallTrace, CallTraceStyle, Fmu, Instance, InstantiateOptions};
+use ssp_system::{
     BoundParameter, FmuLocator, LoadedSystem, Location, ParameterValue, ResolvedSystem,
     bind_text_value, bind_value, load_system, resolve,
 };

@@ -5,8 +5,8 @@
 
 use std::sync::{Arc, Mutex};
 
+use cosim_master::{CoSimulationUnit, UnitError};
 use model_description::ModelDescription;
-use orchestrator::master::{CoSimulationUnit, UnitError};
 
 use crate::system_support::{VarExt, model, var};
 

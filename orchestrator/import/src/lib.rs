@@ -16,7 +16,7 @@
 //!   binaries need libpython).
 //!
 //! ```no_run
-//! use orchestrator::importer::{Fmu, Instance};
+//! use fmi_import::{Fmu, Instance};
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! let fmu = Fmu::open(std::path::Path::new("target/fmu/CE150.fmu"))?;
 //! let mut plant = Instance::instantiate(&fmu, "plant", false, false)?;

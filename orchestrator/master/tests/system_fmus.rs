@@ -9,11 +9,9 @@
 
 mod packaged;
 
-use orchestrator::importer::{Fmu, Instance};
-use orchestrator::master::{
-    Algorithm, CoSimulationUnit, Master, MasterSettings, Results, Signal, Signals,
-};
-use orchestrator::system::ResolvedSystem;
+use cosim_master::{Algorithm, CoSimulationUnit, Master, MasterSettings, Results, Signal, Signals};
+use fmi_import::{Fmu, Instance};
+use ssp_system::ResolvedSystem;
 
 /// The two FMUs, or `None` (with a note) when they are not built.
 fn fmus() -> Option<(ResolvedSystem, Vec<Fmu>)> {
@@ -70,10 +68,10 @@ fn the_bundled_ssd_matches_the_packaged_fmus() {
 fn by_hand(system: &ResolvedSystem, fmus: &[Fmu], steps: usize, h: f64) -> (Vec<f64>, Vec<f64>) {
     let mut units = instances(fmus, system);
     let (plant, controller) = (&system.components[0], &system.components[1]);
-    let vr_in = |c: &orchestrator::system::ResolvedComponent, n: &str| {
+    let vr_in = |c: &ssp_system::ResolvedComponent, n: &str| {
         c.inputs[c.input_index(n).unwrap()].value_reference
     };
-    let vr_out = |c: &orchestrator::system::ResolvedComponent, n: &str| {
+    let vr_out = |c: &ssp_system::ResolvedComponent, n: &str| {
         c.outputs[c.output_index(n).unwrap()].value_reference
     };
     let x_out: Vec<u32> = (1..=9).map(|i| vr_out(plant, &format!("x[{i}]"))).collect();

@@ -13,11 +13,11 @@
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex, OnceLock};
 
-use fmi2_abi::fmi2Status;
-use orchestrator::importer::{
+use fmi_import::{
     CallTrace, CallTraceStyle, FmiErrorKind, Fmu, Instance, InstantiateOptions,
     preload_global_library,
 };
+use fmi2_abi::fmi2Status;
 
 const DIR_VARIABLE: &str = "ORCHESTRATOR_TEST_PYTHONFMU_DIR";
 
@@ -28,7 +28,7 @@ fn pythonfmu_dir() -> Option<PathBuf> {
     let Some(dir) = std::env::var_os(DIR_VARIABLE) else {
         eprintln!(
             "skipped: {DIR_VARIABLE} not set (build the FMUs with \
-             orchestrator/tests/data/pythonfmu/build.sh VENV_PYTHON OUTDIR and set it to OUTDIR)"
+             orchestrator/import/tests/data/pythonfmu/build.sh VENV_PYTHON OUTDIR and set it to OUTDIR)"
         );
         return None;
     };

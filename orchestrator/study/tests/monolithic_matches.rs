@@ -17,12 +17,13 @@ use fmu_plant::Ce150Parameters;
 use monolithic::{
     ALL_COLUMNS, Record, ScenarioSignals, Trajectory, controller_config, simulate, step_count,
 };
+#[path = "../../master/tests/packaged/mod.rs"]
 mod packaged;
 
-use orchestrator::experiments::scenarios;
-use orchestrator::importer::Instance;
-use orchestrator::master::{Master, MasterSettings, Results, Signal, Signals};
-use orchestrator::system::{Location, bind_value, read_ssv};
+use ce150_study::scenarios;
+use cosim_master::{Master, MasterSettings, Results, Signal, Signals};
+use fmi_import::Instance;
+use ssp_system::{Location, bind_value, read_ssv};
 
 /// What `orchestrator scenario NAME --preset PRESET --step-size h` runs: the bundled system
 /// with the preset's `.ssv` from FISC.fmu's resources bound on the controller, the scenario's

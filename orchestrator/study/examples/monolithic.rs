@@ -39,12 +39,12 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
+use ce150_study::scenarios::{self, Scenario, SignalFn};
 use clap::Parser;
 use fmu_controller::presets::{PresetValue, preset, preset_names};
 use fmu_controller::sliding::Reference;
 use fmu_controller::{ControllerConfig, ControllerInputs, DecentralizedController};
 use fmu_plant::{Ce150Inputs, Ce150Parameters, STATE_DIM, State, integrate};
-use orchestrator::experiments::scenarios::{self, Scenario, SignalFn};
 
 /// Relative tolerance for "the stop time is a whole number of steps" (the orchestrator's
 /// `STEP_COUNT_TOLERANCE`).

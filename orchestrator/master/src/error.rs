@@ -3,7 +3,7 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use crate::system::SystemError;
+use ssp_system::SystemError;
 
 use super::csv_input::CsvError;
 use super::unit::UnitError;

@@ -3,13 +3,14 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod master_support;
+#[path = "../../ssp/tests/system_support/mod.rs"]
 mod system_support;
 
-use master_support::{Lag, Log, Pi};
-use orchestrator::master::{
+use cosim_master::{
     CoSimulationUnit, CsvInput, Master, MasterError, MasterSettings, Signal, Signals, TableSignal,
 };
-use orchestrator::system::{ResolvedSystem, parse_ssd, resolve};
+use master_support::{Lag, Log, Pi};
+use ssp_system::{ResolvedSystem, parse_ssd, resolve};
 use std::path::Path;
 use system_support::temp_dir;
 

@@ -5,7 +5,7 @@
 
 use model_description::BaseType;
 
-use crate::system::{ResolvedSystem, Source};
+use ssp_system::{ResolvedSystem, Source};
 
 use super::buffers::{Buffers, InputBatch, OutputBatch, Slot};
 use super::error::MasterError;

@@ -5,7 +5,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use orchestrator::importer::{Fmu, ImportError, PLATFORM};
+use fmi_import::{Fmu, ImportError, PLATFORM};
 use zip::write::SimpleFileOptions;
 
 /// A minimal, valid FMI 2.0 Co-Simulation model description with identifier `M`.

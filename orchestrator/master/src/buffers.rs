@@ -6,7 +6,7 @@
 
 use model_description::BaseType;
 
-use crate::system::Value;
+use ssp_system::Value;
 
 use super::unit::{CoSimulationUnit, UnitError};
 

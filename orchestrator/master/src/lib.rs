@@ -1,7 +1,7 @@
-//! The master: fixed-step co-simulation of a [`ResolvedSystem`](crate::system::ResolvedSystem).
+//! The master: fixed-step co-simulation of a [`ResolvedSystem`](ssp_system::ResolvedSystem).
 //!
 //! - [`CoSimulationUnit`]: what is driven: an FMU instance (the importer's
-//!   [`Instance`](crate::importer::Instance) implements it) or any in-process model;
+//!   [`Instance`](fmi_import::Instance) implements it) or any in-process model;
 //! - [`Master`]: initialization, the run ([`Algorithm::GaussSeidel`], the default, or
 //!   [`Algorithm::Jacobi`]), termination; [`TimeGrid`]: the communication points, landing exactly
 //!   on the stop time;

@@ -8,14 +8,14 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use model_description::{BaseType, ModelDescription};
-use orchestrator::system::{
+use ssp_system::{
     FmuLocator, ParameterValue, ResolvedSystem, Source, SystemError, SystemErrorKind, Value,
     load_system, parse_ssd, parse_ssv, read_ssd, resolve,
 };
 use system_support::{VarExt, ce150, fisc, line_of, model, temp_dir, var};
 
 fn bundled_ssd() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../systems/ce150-fisc.ssd")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../systems/ce150-fisc.ssd")
 }
 
 fn resolve_ce150(ssd_path: &Path) -> Result<ResolvedSystem, SystemError> {
@@ -921,7 +921,7 @@ fn a_single_fmu_is_a_system_too() {
 
 #[test]
 fn text_values_for_start_values() {
-    use orchestrator::system::{Location, bind_text_value};
+    use ssp_system::{Location, bind_text_value};
     let md = fisc();
     let at = Location::default();
     assert_eq!(

@@ -1,6 +1,6 @@
 //! The master: initialization, the run, termination.
 
-use crate::system::{BoundParameter, ResolvedSystem, Value};
+use ssp_system::{BoundParameter, ResolvedSystem, Value};
 
 use super::buffers::{Buffers, InputValues, Slot};
 use super::error::MasterError;

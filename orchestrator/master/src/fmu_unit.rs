@@ -5,9 +5,9 @@
 //! source. `do_step` passes `noSetFMUStatePriorToCurrentPoint = true`: this master never rolls
 //! back.
 //!
-//! [`FmiError`]: crate::importer::FmiError
+//! [`FmiError`]: fmi_import::FmiError
 
-use crate::importer::Instance;
+use fmi_import::Instance;
 
 use super::unit::{CoSimulationUnit, UnitError};
 

@@ -4,11 +4,11 @@
 
 use std::path::{Path, PathBuf};
 
-use orchestrator::importer::Fmu;
-use orchestrator::system::{FmuLocator, ResolvedSystem, load_system, resolve};
+use fmi_import::Fmu;
+use ssp_system::{FmuLocator, ResolvedSystem, load_system, resolve};
 
 pub fn workspace() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
 /// The bundled system and its two FMUs, or `None` (with a note) when they are not built.

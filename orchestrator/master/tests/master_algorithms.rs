@@ -4,16 +4,17 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod master_support;
+#[path = "../../ssp/tests/system_support/mod.rs"]
 mod system_support;
 
 use std::path::Path;
 
-use master_support::{Counter, Lag, Log, Mixer, Pi};
-use orchestrator::master::{
+use cosim_master::{
     Algorithm, CoSimulationUnit, Master, MasterError, MasterSettings, Recording, Results, Signals,
     TimeGrid, UnitError,
 };
-use orchestrator::system::{ResolvedSystem, parse_ssd, resolve};
+use master_support::{Counter, Lag, Log, Mixer, Pi};
+use ssp_system::{ResolvedSystem, parse_ssd, resolve};
 use system_support::{VarExt, model, var};
 
 /// plant (Lag) and controller (Pi) in a loop: plant.y -> controller.y, controller.u -> plant.u,
