@@ -11,7 +11,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use super::signals::TableSignal;
+use super::signals::{Signal, Signals, TableSignal};
 
 /// An error in an input file, with its line.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -161,6 +161,27 @@ impl CsvInput {
             time: time.into(),
             columns,
         })
+    }
+
+    /// Adds every column of the file to `signals` (a table signal per column, named by its
+    /// header).
+    pub fn add_to(&self, signals: &mut Signals) {
+        for (name, values) in self.names.iter().zip(&self.columns) {
+            signals.insert(
+                name.clone(),
+                Signal::Table(TableSignal::from_shared(
+                    Arc::clone(&self.time),
+                    values.clone(),
+                )),
+            );
+        }
+    }
+
+    /// The signals of the file: one per column.
+    pub fn to_signals(&self) -> Signals {
+        let mut signals = Signals::new();
+        self.add_to(&mut signals);
+        signals
     }
 
     /// The column `name` as a signal.

@@ -14,41 +14,59 @@
 //!
 //! [`Algorithm::GaussSeidel`]: super::Algorithm::GaussSeidel
 
-use super::buffers::Buffers;
+use super::algorithm::MasterAlgorithm;
+use super::buffers::{Buffers, InputValues};
 use super::error::MasterError;
 use super::plan::Plan;
-use super::run::{Recorder, UnitScratch};
+use super::recorder::Recorder;
 use super::settings::TimeGrid;
 use super::unit::CoSimulationUnit;
 
-/// Steps 2-3: evaluates every component at `t` in the order.
-pub(crate) fn exchange<U: CoSimulationUnit>(
-    units: &mut [U],
-    plan: &Plan,
-    scratch: &mut [UnitScratch],
-    buffers: &mut Buffers,
-    t: f64,
-) -> Result<(), MasterError> {
-    for &c in &plan.order {
-        let (unit, io, values) = (&mut units[c], &plan.units[c], &mut scratch[c]);
-        io.before
-            .set(unit, buffers, &mut values.before)
-            .map_err(|(call, e)| MasterError::unit(&io.name, call, t, e))?;
-        io.outputs
-            .get(unit, buffers)
-            .map_err(|(call, e)| MasterError::unit(&io.name, call, t, e))?;
+/// Gauss-Seidel's batch layout: per component, the values of the inputs set before its
+/// evaluation (sources already evaluated at t_k) and after (sources later in the order).
+pub(crate) struct GaussSeidel {
+    before: Vec<InputValues>,
+    after: Vec<InputValues>,
+}
+
+impl GaussSeidel {
+    pub fn new(plan: &Plan) -> Self {
+        Self {
+            before: plan.units.iter().map(|io| io.before.values()).collect(),
+            after: plan.units.iter().map(|io| io.after.values()).collect(),
+        }
     }
-    for &c in &plan.order {
-        let (unit, io, values) = (&mut units[c], &plan.units[c], &mut scratch[c]);
-        io.after
-            .set(unit, buffers, &mut values.after)
-            .map_err(|(call, e)| MasterError::unit(&io.name, call, t, e))?;
+
+    /// Steps 2-3: evaluates every component at `t` in the order (also the master's initial
+    /// exchange, for every algorithm).
+    pub fn exchange<U: CoSimulationUnit>(
+        &mut self,
+        units: &mut [U],
+        plan: &Plan,
+        buffers: &mut Buffers,
+        t: f64,
+    ) -> Result<(), MasterError> {
+        for &c in &plan.order {
+            let (unit, io) = (&mut units[c], &plan.units[c]);
+            io.before
+                .set(unit, buffers, &mut self.before[c])
+                .map_err(|(call, e)| MasterError::unit(&io.name, call, t, e))?;
+            io.outputs
+                .get(unit, buffers)
+                .map_err(|(call, e)| MasterError::unit(&io.name, call, t, e))?;
+        }
+        for &c in &plan.order {
+            let (unit, io) = (&mut units[c], &plan.units[c]);
+            io.after
+                .set(unit, buffers, &mut self.after[c])
+                .map_err(|(call, e)| MasterError::unit(&io.name, call, t, e))?;
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 /// Step 5.
-pub(crate) fn step_all<U: CoSimulationUnit>(
+fn step_all<U: CoSimulationUnit>(
     units: &mut [U],
     plan: &Plan,
     t: f64,
@@ -62,24 +80,26 @@ pub(crate) fn step_all<U: CoSimulationUnit>(
     Ok(())
 }
 
-/// The run from t_0 to t_n (after initialization).
-pub(crate) fn run<U: CoSimulationUnit>(
-    units: &mut [U],
-    plan: &Plan,
-    scratch: &mut [UnitScratch],
-    buffers: &mut Buffers,
-    grid: &TimeGrid,
-    recorder: &mut Recorder<'_>,
-) -> Result<(), MasterError> {
-    for k in 0..=grid.steps() {
-        let t = grid.time(k);
-        plan.write_signals(t, buffers);
-        exchange(units, plan, scratch, buffers, t)?;
-        recorder.record(k, t, buffers);
-        if k == grid.steps() {
-            break;
+impl<U: CoSimulationUnit + Send> MasterAlgorithm<U> for GaussSeidel {
+    /// The run from t_0 to t_n (after initialization).
+    fn run(
+        &mut self,
+        units: &mut [U],
+        plan: &Plan,
+        buffers: &mut Buffers,
+        grid: &TimeGrid,
+        recorder: &mut Recorder<'_>,
+    ) -> Result<(), MasterError> {
+        for k in 0..=grid.steps() {
+            let t = grid.time(k);
+            plan.write_signals(t, buffers);
+            self.exchange(units, plan, buffers, t)?;
+            recorder.record(k, t, buffers);
+            if k == grid.steps() {
+                break;
+            }
+            step_all(units, plan, t, grid.step_size(k))?;
         }
-        step_all(units, plan, t, grid.step_size(k))?;
+        Ok(())
     }
-    Ok(())
 }

@@ -19,18 +19,62 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
 
+use super::algorithm::MasterAlgorithm;
 use super::buffers::{Buffers, InputValues};
 use super::error::MasterError;
 use super::plan::{Plan, UnitPlan};
-use super::run::{Recorder, UnitScratch};
+use super::recorder::Recorder;
 use super::settings::TimeGrid;
 use super::unit::CoSimulationUnit;
 
+/// Sequential Jacobi; its batch layout: per component, the values of all its inputs.
+pub(crate) struct Jacobi {
+    inputs: Vec<InputValues>,
+}
+
+impl Jacobi {
+    pub fn new(plan: &Plan) -> Self {
+        Self {
+            inputs: plan.units.iter().map(|io| io.all.values()).collect(),
+        }
+    }
+}
+
+/// Jacobi with the components stepping in parallel (see [`run_threaded`]); its batch layout
+/// lives in the per-thread exchange slots, built when the run starts.
+pub(crate) struct JacobiThreads;
+
+impl<U: CoSimulationUnit + Send> MasterAlgorithm<U> for Jacobi {
+    fn run(
+        &mut self,
+        units: &mut [U],
+        plan: &Plan,
+        buffers: &mut Buffers,
+        grid: &TimeGrid,
+        recorder: &mut Recorder<'_>,
+    ) -> Result<(), MasterError> {
+        run(units, plan, &mut self.inputs, buffers, grid, recorder)
+    }
+}
+
+impl<U: CoSimulationUnit + Send> MasterAlgorithm<U> for JacobiThreads {
+    fn run(
+        &mut self,
+        units: &mut [U],
+        plan: &Plan,
+        buffers: &mut Buffers,
+        grid: &TimeGrid,
+        recorder: &mut Recorder<'_>,
+    ) -> Result<(), MasterError> {
+        run_threaded(units, plan, buffers, grid, recorder)
+    }
+}
+
 /// The sequential run from t_0 to t_n (after initialization).
-pub(crate) fn run<U: CoSimulationUnit>(
+fn run<U: CoSimulationUnit>(
     units: &mut [U],
     plan: &Plan,
-    scratch: &mut [UnitScratch],
+    inputs: &mut [InputValues],
     buffers: &mut Buffers,
     grid: &TimeGrid,
     recorder: &mut Recorder<'_>,
@@ -46,7 +90,7 @@ pub(crate) fn run<U: CoSimulationUnit>(
         for (c, unit) in units.iter_mut().enumerate() {
             let io = &plan.units[c];
             io.all
-                .set(unit, buffers, &mut scratch[c].all)
+                .set(unit, buffers, &mut inputs[c])
                 .map_err(|(call, e)| MasterError::unit(&io.name, call, t, e))?;
         }
         for (c, unit) in units.iter_mut().enumerate() {
@@ -165,7 +209,7 @@ fn step_one_guarded<U: CoSimulationUnit>(unit: &mut U, io: &UnitPlan, slot: &Mut
 /// The run from t_0 to t_n, the components stepping in parallel: one worker thread per
 /// component but the last, which the main thread steps itself between gathering the inputs and
 /// storing the outputs.
-pub(crate) fn run_threaded<U: CoSimulationUnit + Send>(
+fn run_threaded<U: CoSimulationUnit + Send>(
     units: &mut [U],
     plan: &Plan,
     buffers: &mut Buffers,

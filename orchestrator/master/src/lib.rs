@@ -11,13 +11,15 @@
 //! The hot loop is flat: names are resolved to value references and buffer slots when the master
 //! is built; per component and step there is one batched set and one batched get per type, into
 //! preallocated arrays; results go into preallocated columns.
+mod algorithm;
 mod buffers;
 pub mod csv_input;
 pub mod error;
 mod fmu_unit;
-pub mod gauss_seidel;
-pub mod jacobi;
+mod gauss_seidel;
+mod jacobi;
 mod plan;
+mod recorder;
 pub mod results;
 mod run;
 pub mod settings;
@@ -27,7 +29,8 @@ pub mod unit;
 pub use csv_input::{CsvError, CsvInput};
 pub use error::MasterError;
 pub use results::Results;
-pub use run::{Master, Progress};
+pub use recorder::Progress;
+pub use run::Master;
 pub use settings::{Algorithm, MasterSettings, Recording, STEP_COUNT_TOLERANCE, TimeGrid};
 pub use signals::{Signal, Signals, TableSignal};
 pub use unit::{CoSimulationUnit, UnitError};

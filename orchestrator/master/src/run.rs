@@ -2,71 +2,17 @@
 
 use ssp_system::{BoundParameter, ResolvedSystem, Value};
 
-use super::buffers::{Buffers, InputValues, Slot};
+use super::algorithm::MasterAlgorithm;
+use super::buffers::Buffers;
 use super::error::MasterError;
+use super::gauss_seidel::GaussSeidel;
+use super::jacobi::{Jacobi, JacobiThreads};
 use super::plan::Plan;
+use super::recorder::{Progress, Recorder};
 use super::results::Results;
 use super::settings::{Algorithm, MasterSettings, RecordEvery, TimeGrid};
 use super::signals::Signals;
 use super::unit::CoSimulationUnit;
-use super::{gauss_seidel, jacobi};
-
-/// Scratch arrays of one component's input batches.
-#[derive(Debug)]
-pub(crate) struct UnitScratch {
-    pub before: InputValues,
-    pub after: InputValues,
-    pub all: InputValues,
-}
-
-/// Records communication points into the preallocated results, and reports progress.
-pub(crate) struct Recorder<'a> {
-    results: &'a mut Results,
-    columns: &'a [(String, Slot)],
-    every: RecordEvery,
-    progress: &'a mut dyn FnMut(Progress),
-    progress_every: usize,
-    steps: usize,
-}
-
-impl Recorder<'_> {
-    #[inline]
-    pub fn record(&mut self, k: usize, t: f64, buffers: &Buffers) {
-        if self.every.records(k) {
-            self.results.push_time(t);
-            for (j, (_, slot)) in self.columns.iter().enumerate() {
-                self.results.push(j + 1, buffers.read(*slot));
-            }
-        }
-        if k.is_multiple_of(self.progress_every) || k == self.steps {
-            (self.progress)(Progress {
-                time: t,
-                step: k,
-                steps: self.steps,
-            });
-        }
-    }
-}
-
-/// Where a run is (reported about a hundred times per run).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Progress {
-    pub time: f64,
-    /// Communication points done: 0..=steps.
-    pub step: usize,
-    pub steps: usize,
-}
-
-impl Progress {
-    /// 0..=1.
-    pub fn fraction(&self) -> f64 {
-        if self.steps == 0 {
-            1.0
-        } else {
-            self.step as f64 / self.steps as f64
-        }
-    }
-}
 
 /// A fixed-step co-simulation master over a [`ResolvedSystem`] and one unit per component.
 ///
@@ -78,11 +24,11 @@ impl Progress {
 /// order with the signals at the start time (so that initial outputs that depend on inputs are
 /// computed from the connected values, for either algorithm; for Jacobi on a system with an
 /// algebraic loop, in document order, inputs fed by later components keeping their values);
-/// `exit_initialization_mode`; the run ([`gauss_seidel`] or [`jacobi`]); `terminate`.
+/// `exit_initialization_mode`; the run (the chosen [`Algorithm`]); `terminate`.
 pub struct Master<U = Box<dyn CoSimulationUnit + Send>> {
     units: Vec<U>,
     plan: Plan,
-    scratch: Vec<UnitScratch>,
+    algorithm: Box<dyn MasterAlgorithm<U>>,
     buffers: Buffers,
     parameters: Vec<Vec<BoundParameter>>,
     grid: TimeGrid,
@@ -112,20 +58,16 @@ impl<U: CoSimulationUnit + Send> Master<U> {
         let grid = TimeGrid::new(settings.start_time, settings.stop_time, settings.step_size)?;
         let every = RecordEvery::new(&grid, settings.step_size, settings.output_interval)?;
         let plan = Plan::new(system, signals, &settings.recording)?;
-        let scratch = plan
-            .units
-            .iter()
-            .map(|io| UnitScratch {
-                before: io.before.values(),
-                after: io.after.values(),
-                all: io.all.values(),
-            })
-            .collect();
+        let algorithm: Box<dyn MasterAlgorithm<U>> = match settings.algorithm {
+            Algorithm::GaussSeidel => Box::new(GaussSeidel::new(&plan)),
+            Algorithm::Jacobi { threads: false } => Box::new(Jacobi::new(&plan)),
+            Algorithm::Jacobi { threads: true } => Box::new(JacobiThreads),
+        };
         Ok(Self {
             units,
             buffers: plan.buffers.clone(),
             plan,
-            scratch,
+            algorithm,
             parameters: system
                 .components
                 .iter()
@@ -187,23 +129,13 @@ impl<U: CoSimulationUnit + Send> Master<U> {
             progress_every: (steps / 100).max(1),
             steps,
         };
-        let (units, plan, scratch, buffers) = (
+        self.algorithm.run(
             &mut self.units,
             &self.plan,
-            &mut self.scratch,
             &mut self.buffers,
-        );
-        match self.settings.algorithm {
-            Algorithm::GaussSeidel => {
-                gauss_seidel::run(units, plan, scratch, buffers, &self.grid, &mut recorder)?;
-            }
-            Algorithm::Jacobi { threads: false } => {
-                jacobi::run(units, plan, scratch, buffers, &self.grid, &mut recorder)?;
-            }
-            Algorithm::Jacobi { threads: true } => {
-                jacobi::run_threaded(units, plan, buffers, &self.grid, &mut recorder)?;
-            }
-        }
+            &self.grid,
+            &mut recorder,
+        )?;
 
         let stop = self.grid.time(steps);
         for (unit, io) in self.units.iter_mut().zip(&self.plan.units) {
@@ -248,10 +180,9 @@ impl<U: CoSimulationUnit + Send> Master<U> {
                 .map_err(fail("fmi2EnterInitializationMode"))?;
         }
         self.plan.write_signals(start, &mut self.buffers);
-        gauss_seidel::exchange(
+        GaussSeidel::new(&self.plan).exchange(
             &mut self.units,
             &self.plan,
-            &mut self.scratch,
             &mut self.buffers,
             start,
         )?;

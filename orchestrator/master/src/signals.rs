@@ -18,7 +18,6 @@
 use std::fmt;
 use std::sync::Arc;
 
-use super::csv_input::CsvInput;
 
 /// Relative tolerance under which a communication point and a row time are the same instant.
 pub const TIME_RELATIVE_TOLERANCE: f64 = 1e-9;
@@ -41,7 +40,7 @@ impl TableSignal {
         })
     }
 
-    /// A table over a shared time column (checked by the caller, e.g. [`CsvInput::parse`]).
+    /// A table over a shared time column (checked by the caller, e.g. `CsvInput::parse`).
     pub(crate) fn from_shared(time: Arc<[f64]>, values: Vec<f64>) -> Self {
         Self { time, values }
     }
@@ -166,26 +165,6 @@ impl Signals {
     /// Adds a signal. Two signals for the same input are refused when the master is built.
     pub fn insert(&mut self, name: impl Into<String>, signal: Signal) {
         self.entries.push((name.into(), signal));
-    }
-
-    /// Adds every column of an input file.
-    pub fn add_csv(&mut self, csv: &CsvInput) {
-        for (name, values) in csv.names.iter().zip(&csv.columns) {
-            self.insert(
-                name.clone(),
-                Signal::Table(TableSignal::from_shared(
-                    Arc::clone(&csv.time),
-                    values.clone(),
-                )),
-            );
-        }
-    }
-
-    /// The signals of an input file.
-    pub fn from_csv(csv: &CsvInput) -> Self {
-        let mut signals = Self::new();
-        signals.add_csv(csv);
-        signals
     }
 
     pub fn names(&self) -> impl Iterator<Item = &str> {

@@ -138,7 +138,7 @@ fn a_csv_input_feeds_an_unconnected_input_by_its_bare_name() {
     let mut master = Master::new(
         &lag_alone(),
         units,
-        Signals::from_csv(&csv),
+        csv.to_signals(),
         MasterSettings::new(0.0, 2.0, 0.25),
     )
     .unwrap();
@@ -158,7 +158,7 @@ fn a_csv_input_feeds_an_unconnected_input_by_its_bare_name() {
     let results = Master::new(
         &lag_alone(),
         units,
-        Signals::from_csv(&csv),
+        csv.to_signals(),
         MasterSettings::new(0.0, 0.5, 0.25),
     )
     .unwrap()
@@ -231,7 +231,7 @@ fn signals_that_feed_nothing_or_a_connected_input_are_refused() {
         .unwrap()
     };
     let csv = CsvInput::parse("time,r,psi_reff\n0,1,2\n", None).unwrap();
-    let error = build(Signals::from_csv(&csv));
+    let error = build(csv.to_signals());
     assert!(
         matches!(&error, MasterError::InvalidSignal(m) if m.contains("'psi_reff'") && m.contains("system input (r)")),
         "{error}"

@@ -11,6 +11,7 @@ mod info;
 pub mod logger;
 mod progress;
 mod report;
+mod run;
 mod scenario;
 mod simulate;
 mod system_run;
@@ -195,7 +196,7 @@ pub fn execute(cli: Cli) -> CliResult {
     let quiet = cli.quiet;
     match cli.command {
         Command::Simulate(args) => simulate::simulate(&args, quiet),
-        Command::Run(args) => system_run::run_command(&args, quiet),
+        Command::Run(args) => run::run_command(&args, quiet),
         Command::Scenario(args) => scenario::scenario(&args, quiet),
         Command::Info { fmu } => info::info(&fmu),
     }

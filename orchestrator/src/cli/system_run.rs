@@ -13,7 +13,7 @@ use ssp_system::{
 };
 
 use super::progress::ProgressBar;
-use super::{AlgorithmArg, CliError, CliResult, RunArgs, SystemArgs, report, split_assignment};
+use super::{AlgorithmArg, CliError, CliResult, SystemArgs, split_assignment};
 
 /// The default communication step when neither the command line nor the system gives one.
 pub const DEFAULT_STEP_SIZE: f64 = 1e-3;
@@ -242,25 +242,7 @@ pub fn settings(
 /// Adds the signals of `--input-file`.
 pub fn add_input_file(signals: &mut Signals, input_file: Option<&Path>) -> CliResult {
     if let Some(path) = input_file {
-        signals.add_csv(&CsvInput::read(path)?);
+        CsvInput::read(path)?.add_to(signals);
     }
     Ok(())
-}
-
-/// `orchestrator run SYSTEM`.
-pub fn run_command(args: &RunArgs, quiet: bool) -> CliResult {
-    let a = &args.system_args;
-    let mut open = open_system(&args.system, a, &[])?;
-    open.apply_start_values(&a.start_values)?;
-    let mut signals = Signals::new();
-    add_input_file(&mut signals, a.input_file.as_deref())?;
-    let settings = settings(&open.system, a, None)?;
-    let run = run_master(&open, signals, settings, a.outputs.log_fmi_calls, quiet)?;
-    report::write(
-        &run,
-        None,
-        a,
-        quiet,
-        &[("system", args.system.display().to_string())],
-    )
 }

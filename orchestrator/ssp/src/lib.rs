@@ -17,6 +17,7 @@ pub mod resolve;
 pub mod resolved;
 pub mod ssd;
 pub mod ssv;
+pub mod value;
 mod xml;
 
 pub use error::{Location, SystemError, SystemErrorKind, SystemWarning};
@@ -25,8 +26,9 @@ pub use parameters::{bind_text_value, bind_value};
 pub use resolve::resolve;
 pub use resolved::{
     BoundParameter, InputPort, OrderProblem, OutputPort, ResolvedComponent, ResolvedConnection,
-    ResolvedSystem, Source, SystemInput, SystemOutput, Value, variable_base_type, variable_start,
+    ResolvedSystem, Source, SystemInput, SystemOutput,
 };
+pub use value::{Value, variable_base_type, variable_start};
 pub use ssd::{
     Component, Connection, Connector, ConnectorKind, ConnectorType, Endpoint, Experiment,
     ParameterBinding, ParameterSource, SystemDescription, parse_ssd, read_ssd,

@@ -6,7 +6,8 @@ use model_description::{
 };
 
 use super::error::{Location, SystemError, SystemErrorKind};
-use super::resolved::{BoundParameter, Value, base_type_name, causality_name, variable_base_type};
+use super::resolved::BoundParameter;
+use super::value::{Value, base_type_name, causality_name, variable_base_type};
 use super::ssv::ParameterValue;
 
 /// Whether a variable may be given a value before initialization, and why not.

@@ -26,7 +26,7 @@
 //!   the Gauss-Seidel master calls; Jacobi runs such a system.
 
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use model_description::{BaseType, Causality, ModelDescription, Variability};
 
@@ -35,9 +35,9 @@ use super::graph::{OrderError, gauss_seidel_order};
 use super::parameters::{bind_value, convert};
 use super::resolved::{
     InputPort, OrderProblem, OutputPort, ResolvedComponent, ResolvedConnection, ResolvedSystem,
-    Source, SystemInput, SystemOutput, base_type_name, causality_name, variable_base_type,
-    variable_start,
+    Source, SystemInput, SystemOutput,
 };
+use super::value::{base_type_name, causality_name, variable_base_type, variable_start};
 use super::ssd::{
     Component, Connection, ConnectorKind, ConnectorType, Endpoint, ParameterBinding,
     SystemDescription,
@@ -763,4 +763,37 @@ fn output_dependencies(
             .map(|(p, _)| p)
             .collect(),
     })
+}
+
+impl ResolvedSystem {
+    /// A system of one FMU and nothing else (what `simulate FMU` runs): every input unconnected.
+    pub fn single_component(
+        name: &str,
+        model_description: &ModelDescription,
+    ) -> Result<ResolvedSystem, SystemError> {
+        let file = PathBuf::from(format!("{name}.fmu"));
+        let description = SystemDescription {
+            file: file.clone(),
+            base_dir: PathBuf::from("."),
+            name: name.to_string(),
+            system_name: name.to_string(),
+            connectors: Vec::new(),
+            components: vec![Component {
+                name: name.to_string(),
+                source: None,
+                connectors: Vec::new(),
+                parameter_bindings: Vec::new(),
+                line: 0,
+                element: "Component".to_string(),
+            }],
+            connections: Vec::new(),
+            parameter_bindings: Vec::new(),
+            default_experiment: None,
+        };
+        let mut system = resolve(&description, &[model_description])?;
+        // No SSD: the unconnected-input warnings say nothing the user did not ask for.
+        system.warnings.clear();
+        system.components[0].location = Location::file(&file);
+        Ok(system)
+    }
 }

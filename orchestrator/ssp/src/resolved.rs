@@ -3,42 +3,11 @@
 
 use std::path::PathBuf;
 
-use model_description::{BaseType, Causality, ModelDescription, ScalarVariable, VariableKind};
+use model_description::BaseType;
 
 use super::error::{Location, SystemError, SystemErrorKind, SystemWarning};
-use super::resolve::resolve;
-use super::ssd::{Component, Experiment, SystemDescription};
-
-/// A typed value for a variable.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Value {
-    Real(f64),
-    Integer(i32),
-    Boolean(bool),
-    String(String),
-}
-
-impl Value {
-    pub fn base_type(&self) -> BaseType {
-        match self {
-            Self::Real(_) => BaseType::Real,
-            Self::Integer(_) => BaseType::Integer,
-            Self::Boolean(_) => BaseType::Boolean,
-            Self::String(_) => BaseType::String,
-        }
-    }
-}
-
-impl std::fmt::Display for Value {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Real(v) => write!(f, "{v}"),
-            Self::Integer(v) => write!(f, "{v}"),
-            Self::Boolean(v) => write!(f, "{v}"),
-            Self::String(v) => write!(f, "\"{v}\""),
-        }
-    }
-}
+use super::ssd::Experiment;
+use super::value::Value;
 
 /// An input of a component (a variable with causality="input").
 #[derive(Clone, Debug, PartialEq)]
@@ -228,77 +197,5 @@ impl ResolvedSystem {
             .iter()
             .find(|c| c.component == component && c.input == input)
     }
-
-    /// A system of one FMU and nothing else (what `simulate FMU` runs): every input unconnected.
-    pub fn single_component(
-        name: &str,
-        model_description: &ModelDescription,
-    ) -> Result<ResolvedSystem, SystemError> {
-        let file = PathBuf::from(format!("{name}.fmu"));
-        let description = SystemDescription {
-            file: file.clone(),
-            base_dir: PathBuf::from("."),
-            name: name.to_string(),
-            system_name: name.to_string(),
-            connectors: Vec::new(),
-            components: vec![Component {
-                name: name.to_string(),
-                source: None,
-                connectors: Vec::new(),
-                parameter_bindings: Vec::new(),
-                line: 0,
-                element: "Component".to_string(),
-            }],
-            connections: Vec::new(),
-            parameter_bindings: Vec::new(),
-            default_experiment: None,
-        };
-        let mut system = resolve(&description, &[model_description])?;
-        // No SSD: the unconnected-input warnings say nothing the user did not ask for.
-        system.warnings.clear();
-        system.components[0].location = Location::file(&file);
-        Ok(system)
-    }
 }
 
-/// The FMI base type of a variable (Enumeration is accessed as Integer).
-pub fn variable_base_type(variable: &ScalarVariable) -> BaseType {
-    match variable.kind {
-        VariableKind::Real { .. } => BaseType::Real,
-        VariableKind::Integer { .. } | VariableKind::Enumeration { .. } => BaseType::Integer,
-        VariableKind::Boolean { .. } => BaseType::Boolean,
-        VariableKind::String { .. } => BaseType::String,
-    }
-}
-
-/// The start value of a variable, if it declares one.
-pub fn variable_start(variable: &ScalarVariable) -> Option<Value> {
-    match &variable.kind {
-        VariableKind::Real { start, .. } => start.map(Value::Real),
-        VariableKind::Integer { start, .. } | VariableKind::Enumeration { start, .. } => {
-            start.map(Value::Integer)
-        }
-        VariableKind::Boolean { start, .. } => start.map(Value::Boolean),
-        VariableKind::String { start, .. } => start.clone().map(Value::String),
-    }
-}
-
-pub(crate) fn base_type_name(base_type: BaseType) -> &'static str {
-    match base_type {
-        BaseType::Real => "Real",
-        BaseType::Integer => "Integer",
-        BaseType::Boolean => "Boolean",
-        BaseType::String => "String",
-    }
-}
-
-pub(crate) fn causality_name(causality: Causality) -> &'static str {
-    match causality {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-        Causality::Independent => "independent",
-    }
-}
