@@ -28,8 +28,8 @@ pub mod unit;
 
 pub use csv_input::{CsvError, CsvInput};
 pub use error::MasterError;
-pub use results::Results;
 pub use recorder::Progress;
+pub use results::Results;
 pub use run::Master;
 pub use settings::{Algorithm, MasterSettings, Recording, STEP_COUNT_TOLERANCE, TimeGrid};
 pub use signals::{Signal, Signals, TableSignal};

@@ -18,7 +18,6 @@
 use std::fmt;
 use std::sync::Arc;
 
-
 /// Relative tolerance under which a communication point and a row time are the same instant.
 pub const TIME_RELATIVE_TOLERANCE: f64 = 1e-9;
 

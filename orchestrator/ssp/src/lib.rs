@@ -19,6 +19,7 @@ pub mod ssd;
 pub mod ssv;
 pub mod value;
 mod xml;
+pub use xml::MAX_DEPTH;
 
 pub use error::{Location, SystemError, SystemErrorKind, SystemWarning};
 pub use load::{FmuLocator, LoadedSystem, SSP_DEFAULT_SSD, load_system};
@@ -28,9 +29,10 @@ pub use resolved::{
     BoundParameter, InputPort, OrderProblem, OutputPort, ResolvedComponent, ResolvedConnection,
     ResolvedSystem, Source, SystemInput, SystemOutput,
 };
-pub use value::{Value, variable_base_type, variable_start};
 pub use ssd::{
-    Component, Connection, Connector, ConnectorKind, ConnectorType, Endpoint, Experiment,
-    ParameterBinding, ParameterSource, SystemDescription, parse_ssd, read_ssd,
+    Annotation, Component, Connection, Connector, ConnectorKind, ConnectorType, Endpoint,
+    Experiment, ParameterBinding, ParameterSource, SystemDescription, XmlElement, parse_ssd,
+    read_ssd,
 };
 pub use ssv::{Parameter, ParameterSet, ParameterValue, parse_ssv, read_ssv};
+pub use value::{Value, variable_base_type, variable_start};

@@ -7,8 +7,8 @@ use model_description::{
 
 use super::error::{Location, SystemError, SystemErrorKind};
 use super::resolved::BoundParameter;
-use super::value::{Value, base_type_name, causality_name, variable_base_type};
 use super::ssv::ParameterValue;
+use super::value::{Value, base_type_name, causality_name, variable_base_type};
 
 /// Whether a variable may be given a value before initialization, and why not.
 fn settable(variable: &ScalarVariable) -> Result<(), String> {

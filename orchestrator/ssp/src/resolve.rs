@@ -37,12 +37,12 @@ use super::resolved::{
     InputPort, OrderProblem, OutputPort, ResolvedComponent, ResolvedConnection, ResolvedSystem,
     Source, SystemInput, SystemOutput,
 };
-use super::value::{base_type_name, causality_name, variable_base_type, variable_start};
 use super::ssd::{
     Component, Connection, ConnectorKind, ConnectorType, Endpoint, ParameterBinding,
     SystemDescription,
 };
 use super::ssv::ParameterValue;
+use super::value::{base_type_name, causality_name, variable_base_type, variable_start};
 
 fn connector_base_type(connector_type: ConnectorType) -> Option<BaseType> {
     match connector_type {
@@ -789,6 +789,7 @@ impl ResolvedSystem {
             connections: Vec::new(),
             parameter_bindings: Vec::new(),
             default_experiment: None,
+            annotations: Vec::new(),
         };
         let mut system = resolve(&description, &[model_description])?;
         // No SSD: the unconnected-input warnings say nothing the user did not ask for.

@@ -198,4 +198,3 @@ impl ResolvedSystem {
             .find(|c| c.component == component && c.input == input)
     }
 }
-

@@ -15,6 +15,9 @@ use super::error::{Location, SystemError, SystemErrorKind};
 use super::ssv::{self, ParameterSet, parse_xs_double};
 use super::xml::{self, Element};
 
+/// An element of an annotation's content: name, local name, attributes, children, line.
+pub type XmlElement = Element;
+
 /// The MIME type of an FMU component (the SSP default).
 pub const FMU_MIME_TYPE: &str = "application/x-fmu-sharedlibrary";
 
@@ -211,9 +214,28 @@ pub struct SystemDescription {
     /// Bindings on the system: names are `component.variable`, or a system connector's name.
     pub parameter_bindings: Vec<ParameterBinding>,
     pub default_experiment: Option<Experiment>,
+    /// The vendor annotations of the SystemStructureDescription and of its System, in document
+    /// order (SSP's extension point: tools read the types they know and ignore the rest).
+    pub annotations: Vec<Annotation>,
+}
+
+/// One `<ssc:Annotation type="...">`: its type and its content, as an element tree.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Annotation {
+    /// The `type` attribute, a reverse domain name (e.g. `org.ce150-fisc.study`).
+    pub kind: String,
+    /// The elements inside the annotation.
+    pub content: Vec<XmlElement>,
+    /// The line of the `<ssc:Annotation>` element.
+    pub line: usize,
 }
 
 impl SystemDescription {
+    /// The first annotation of this type, if any.
+    pub fn annotation(&self, kind: &str) -> Option<&Annotation> {
+        self.annotations.iter().find(|a| a.kind == kind)
+    }
+
     /// The index of the component with this name.
     pub fn component_index(&self, name: &str) -> Option<usize> {
         self.components.iter().position(|c| c.name == name)
@@ -347,6 +369,16 @@ impl Reader<'_> {
             connections,
             parameter_bindings: self.bindings(system)?,
             default_experiment,
+            annotations: [root, system]
+                .iter()
+                .filter_map(|owner| owner.child("Annotations"))
+                .flat_map(|list| list.children_named("Annotation"))
+                .map(|a| Annotation {
+                    kind: a.attr("type").unwrap_or_default().to_string(),
+                    content: a.children.clone(),
+                    line: a.line,
+                })
+                .collect(),
         };
         self.check_connections(&description)?;
         Ok(description)

@@ -5,6 +5,7 @@
 //! the rest (vendor annotations, geometry, metadata). Text content is dropped: SSP carries all its
 //! data in attributes.
 
+use std::collections::HashSet;
 use std::path::Path;
 
 use quick_xml::events::{BytesStart, Event};
@@ -15,7 +16,7 @@ use super::error::{Location, SystemError, SystemErrorKind};
 /// An element: its name as written (`ssd:Connection`), its local name (`Connection`), its
 /// attributes by local name (namespace declarations dropped), its children and its line.
 #[derive(Clone, Debug, PartialEq)]
-pub(crate) struct Element {
+pub struct Element {
     pub name: String,
     pub local: String,
     pub attributes: Vec<(String, String)>,
@@ -102,6 +103,10 @@ pub(crate) fn read_text(path: &Path) -> Result<String, SystemError> {
     })
 }
 
+/// How deep elements may nest. Real SSP files nest fewer than 15 levels; the limit keeps the
+/// recursive walks over the tree (lookups, drop) far from the stack's end on hostile input.
+pub const MAX_DEPTH: usize = 256;
+
 /// Parses `text` (the content of `file`) into its root element.
 pub(crate) fn parse(text: &str, file: &Path) -> Result<Element, SystemError> {
     let lines = LineIndex::new(text);
@@ -134,6 +139,12 @@ pub(crate) fn parse(text: &str, file: &Path) -> Result<Element, SystemError> {
             .map_err(|e| xml_error(reader.error_position(), e.to_string()))?;
         match event {
             Event::Start(start) => {
+                if stack.len() >= MAX_DEPTH {
+                    return Err(xml_error(
+                        offset as u64,
+                        format!("elements nested deeper than {MAX_DEPTH} levels"),
+                    ));
+                }
                 let element = element(&start, lines.line(offset))
                     .map_err(|message| xml_error(offset as u64, message))?;
                 stack.push(element);
@@ -204,8 +215,17 @@ fn element(start: &BytesStart<'_>, line: usize) -> Result<Element, String> {
     let name = String::from_utf8_lossy(start.name().as_ref()).into_owned();
     let local = String::from_utf8_lossy(start.local_name().as_ref()).into_owned();
     let mut attributes = Vec::new();
-    for attribute in start.attributes() {
+    // quick-xml's own duplicate check compares each attribute with all before it (quadratic in
+    // their number); a set of the raw keys does the same in linear time.
+    let mut seen = HashSet::new();
+    for attribute in start.attributes().with_checks(false) {
         let attribute = attribute.map_err(|e| e.to_string())?;
+        if !seen.insert(attribute.key.as_ref().to_vec()) {
+            return Err(format!(
+                "duplicate attribute {} on <{name}>",
+                String::from_utf8_lossy(attribute.key.as_ref())
+            ));
+        }
         let key = attribute.key;
         let is_namespace_declaration = key.as_ref() == b"xmlns"
             || key
@@ -270,5 +290,43 @@ mod tests {
     fn unclosed_root_is_an_error() {
         let error = parse("<Root>\n<A/>\n", Path::new("t.xml")).unwrap_err();
         assert!(error.to_string().contains("not closed"), "{error}");
+    }
+
+    #[test]
+    fn deep_nesting_is_refused_with_its_line_not_a_stack_overflow() {
+        let depth = 1_000_000;
+        let text = format!("{}{}", "<a>".repeat(depth), "</a>".repeat(depth));
+        // A small stack: a recursive reader or a recursive drop of the tree would overflow it.
+        let result = std::thread::Builder::new()
+            .stack_size(256 * 1024)
+            .spawn(move || parse(&text, Path::new("deep.ssd")).map(|_| ()))
+            .unwrap()
+            .join()
+            .unwrap();
+        let message = result.unwrap_err().to_string();
+        assert!(message.contains("nested deeper than 256"), "{message}");
+        assert!(message.contains("deep.ssd:1"), "{message}");
+    }
+
+    #[test]
+    fn nesting_up_to_the_limit_is_read() {
+        let text = format!("{}{}", "<a>".repeat(MAX_DEPTH), "</a>".repeat(MAX_DEPTH));
+        assert!(parse(&text, Path::new("t.ssd")).is_ok());
+    }
+
+    #[test]
+    fn many_attributes_are_read_in_linear_time_and_duplicates_refused() {
+        // 200,000 attributes: quick-xml's quadratic duplicate check took about 30 s on them; the
+        // linear one finishes at once (no time is asserted: a quadratic reader would stall the
+        // suite instead).
+        let n = 200_000;
+        let attributes: String = (0..n).map(|i| format!(" a{i}=\"{i}\"")).collect();
+        let root = parse(&format!("<r{attributes}/>"), Path::new("t.ssd")).unwrap();
+        assert_eq!(root.attributes.len(), n);
+        assert_eq!(root.attr("a199999"), Some("199999"));
+        let message = parse("<r a=\"1\" b=\"2\" a=\"3\"/>", Path::new("t.ssd"))
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("duplicate attribute a"), "{message}");
     }
 }
