@@ -136,27 +136,70 @@ pub fn fmus() -> Result<Vec<PathBuf>, String> {
         println!("xtask: wrote {}", path.display());
         written.push(path);
     }
-    written.push(write_ssp(&root, &out_dir)?);
+    written.extend(write_ssps(&root, &out_dir)?);
     Ok(written)
 }
 
-/// `target/fmu/ce150-fisc.ssp`: the bundled system as an SSP archive, its `.ssd` as
-/// `SystemStructure.ssd` and the FMUs under `resources/` (where the `.ssd`'s `source`s point).
-fn write_ssp(root: &Path, out_dir: &Path) -> Result<PathBuf, String> {
-    let ssd = root.join("systems").join("ce150-fisc.ssd");
-    let mut entries = vec![(
-        "SystemStructure.ssd".to_string(),
-        fs::read(&ssd).map_err(|e| format!("reading {}: {e}", ssd.display()))?,
-    )];
-    for spec in &FMUS {
-        let fmu = out_dir.join(format!("{}.fmu", spec.identifier));
-        let bytes = fs::read(&fmu).map_err(|e| format!("reading {}: {e}", fmu.display()))?;
-        entries.push((format!("resources/{}.fmu", spec.identifier), bytes));
+/// The systems of the study, `systems/ce150-*.ssd`, sorted.
+pub fn study_systems(root: &Path) -> Result<Vec<PathBuf>, String> {
+    let dir = root.join("systems");
+    let read = fs::read_dir(&dir).map_err(|e| format!("reading {}: {e}", dir.display()))?;
+    let mut systems = Vec::new();
+    for entry in read {
+        let path = entry
+            .map_err(|e| format!("reading {}: {e}", dir.display()))?
+            .path();
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        if name.starts_with("ce150-") && name.ends_with(".ssd") {
+            systems.push(path);
+        }
     }
-    let path = out_dir.join("ce150-fisc.ssp");
-    write_zip(&path, &entries)?;
-    println!("xtask: wrote {}", path.display());
-    Ok(path)
+    systems.sort();
+    Ok(systems)
+}
+
+/// `target/fmu/<system>.ssp` for every study system: its `.ssd` as `SystemStructure.ssd` and the
+/// FMUs its components name under `resources/` (where the `.ssd`'s `source`s point), so that the
+/// archive runs on its own.
+fn write_ssps(root: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut written = Vec::new();
+    for ssd in study_systems(root)? {
+        let description = ssp_system::read_ssd(&ssd).map_err(|e| e.to_string())?;
+        let mut entries = vec![(
+            "SystemStructure.ssd".to_string(),
+            fs::read(&ssd).map_err(|e| format!("reading {}: {e}", ssd.display()))?,
+        )];
+        for component in &description.components {
+            let Some(source) = &component.source else {
+                continue;
+            };
+            let Some(file) = source.strip_prefix("resources/") else {
+                return Err(format!(
+                    "{}: component {} has source {source}, not resources/NAME.fmu",
+                    ssd.display(),
+                    component.name
+                ));
+            };
+            if entries.iter().any(|(name, _)| name == source) {
+                continue;
+            }
+            let fmu = out_dir.join(file);
+            let bytes = fs::read(&fmu).map_err(|e| format!("reading {}: {e}", fmu.display()))?;
+            entries.push((source.clone(), bytes));
+        }
+        let stem = ssd
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .ok_or_else(|| format!("{}: no file name", ssd.display()))?;
+        let path = out_dir.join(format!("{stem}.ssp"));
+        write_zip(&path, &entries)?;
+        println!("xtask: wrote {}", path.display());
+        written.push(path);
+    }
+    Ok(written)
 }
 
 /// Every file under `dir`, as `resources/<relative path>`, sorted.

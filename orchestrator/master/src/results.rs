@@ -87,6 +87,32 @@ impl Results {
         }
     }
 
+    /// One table of several runs on the same time grid: `time`, then every column of each run
+    /// as `<label>/<column>`. Runs on different grids are refused.
+    pub fn side_by_side(runs: &[(&str, &Results)]) -> Result<Results, MasterError> {
+        let Some((_, first)) = runs.first() else {
+            return Ok(Results::default());
+        };
+        let mut names = vec!["time".to_string()];
+        let mut columns = vec![first.time().to_vec()];
+        for (label, run) in runs {
+            if run.time() != first.time() {
+                return Err(MasterError::InvalidSettings(format!(
+                    "the run {label} has other communication points than the first run"
+                )));
+            }
+            for (name, column) in run.names.iter().zip(&run.columns).skip(1) {
+                names.push(format!("{label}/{name}"));
+                columns.push(column.clone());
+            }
+        }
+        Ok(Results {
+            names,
+            columns,
+            aliases: Vec::new(),
+        })
+    }
+
     /// Writes the table as CSV: a header row of names, then one row per time; numbers in the
     /// shortest form that reads back to the same f64.
     pub fn write_csv(&self, path: &Path) -> Result<(), MasterError> {

@@ -2,11 +2,13 @@
 //!
 //! - `simulate FMU`: one FMU, like `fmusim`;
 //! - `run SYSTEM.ssd|SYSTEM.ssp`: a system of FMUs;
-//! - `scenario NAME`: the bundled CE150 + FISC system with a built-in experiment;
+//! - `scenario NAME`: a built-in CE150 experiment flown by one controller (the FISC by default);
+//! - `compare NAME`: the same experiment flown by several controllers, overlaid;
 //! - `info FMU`: what `fmpy info` shows.
 //!
 //! `main.rs` parses and calls [`execute`]; every failure comes back as one [`CliError`] line.
 
+mod compare;
 mod info;
 pub mod logger;
 mod progress;
@@ -63,8 +65,10 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Run an SSP system (.ssd, or .ssp archive with SystemStructure.ssd and resources/*.fmu).
     Run(RunArgs),
-    /// Run a built-in CE150 experiment on the bundled system (systems/ce150-fisc.ssd).
+    /// Run a built-in CE150 experiment, flown by the FISC or another controller.
     Scenario(ScenarioArgs),
+    /// Fly one CE150 experiment with several controllers and compare them.
+    Compare(CompareArgs),
     /// Show what an FMU declares (like `fmpy info`).
     Info {
         /// The .fmu file.
@@ -141,7 +145,7 @@ pub struct SystemArgs {
     /// The figure (PNG) of a CE150 run.
     #[arg(long)]
     pub plot: Option<PathBuf>,
-    /// The metrics of design note section 9 as JSON.
+    /// The metrics (docs/model.md section 9) as JSON.
     #[arg(long)]
     pub metrics: Option<PathBuf>,
     #[command(flatten)]
@@ -164,29 +168,56 @@ pub enum SwitchingArg {
 }
 
 impl SwitchingArg {
-    /// The item name of the FISC's `SwitchingLaw` enumeration.
-    pub fn item(self) -> &'static str {
+    /// The FISC's variant of this law (its study annotation names them like the option).
+    pub fn variant(self) -> &'static str {
         match self {
-            SwitchingArg::TakagiSugeno => "takagi_sugeno",
+            SwitchingArg::TakagiSugeno => "takagi-sugeno",
             SwitchingArg::Mamdani => "mamdani",
             SwitchingArg::Sign => "sign",
         }
     }
 }
 
+/// Options of the study commands (`scenario`, `compare`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct StudyArgs {
+    /// A controller preset shipped in the controller FMU's resources (paper, robust).
+    #[arg(long, default_value = "paper")]
+    pub preset: String,
+    /// A folder to look for the controllers' systems (`ce150-NAME.ssp`) and FMUs in, before the
+    /// executable's folder, `fmu/` beside it and the current folder (repeatable).
+    #[arg(long = "system-dir", value_name = "DIR")]
+    pub system_dirs: Vec<PathBuf>,
+}
+
 #[derive(clap::Args, Debug)]
 pub struct ScenarioArgs {
     /// step, track-sine, track-square, disturbance-step or disturbance-sine.
     pub name: String,
-    /// A controller preset shipped in FISC.fmu's resources (paper, robust).
-    #[arg(long, default_value = "paper")]
-    pub preset: String,
-    /// The switching law of both subsystems.
+    /// The controller, `NAME[:VARIANT]` (e.g. fisc, fisc:sign, pid): the system ce150-NAME.ssp.
+    #[arg(long, value_name = "NAME[:VARIANT]")]
+    pub controller: Option<String>,
+    /// The FISC's switching law (the same as --controller fisc:LAW).
     #[arg(long, value_enum)]
     pub switching: Option<SwitchingArg>,
-    /// Another system file than the bundled one.
+    /// A system file instead of the controller's (it needs the study annotation).
     #[arg(long)]
     pub system: Option<PathBuf>,
+    #[command(flatten)]
+    pub study: StudyArgs,
+    #[command(flatten)]
+    pub system_args: SystemArgs,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CompareArgs {
+    /// step, track-sine, track-square, disturbance-step or disturbance-sine.
+    pub name: String,
+    /// A controller, `NAME[:VARIANT]` (repeatable; default: fisc and pid).
+    #[arg(long = "controller", value_name = "NAME[:VARIANT]")]
+    pub controllers: Vec<String>,
+    #[command(flatten)]
+    pub study: StudyArgs,
     #[command(flatten)]
     pub system_args: SystemArgs,
 }
@@ -198,6 +229,7 @@ pub fn execute(cli: Cli) -> CliResult {
         Command::Simulate(args) => simulate::simulate(&args, quiet),
         Command::Run(args) => run::run_command(&args, quiet),
         Command::Scenario(args) => scenario::scenario(&args, quiet),
+        Command::Compare(args) => compare::compare(&args, quiet),
         Command::Info { fmu } => info::info(&fmu),
     }
 }
@@ -206,11 +238,4 @@ pub fn execute(cli: Cli) -> CliResult {
 fn print(text: &str) {
     use std::io::Write;
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
-}
-
-/// Splits `NAME=VALUE`.
-fn split_assignment(text: &str) -> CliResult<(&str, &str)> {
-    text.split_once('=')
-        .filter(|(name, _)| !name.is_empty())
-        .ok_or_else(|| CliError(format!("expected NAME=VALUE, got \"{text}\"")))
 }

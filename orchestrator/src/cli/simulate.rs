@@ -5,18 +5,17 @@
 //! convention. The results have `time` and one column per output (and per input fed from the
 //! file), named as in the FMU.
 
+use cosim_master::session::{self, OpenSystem, split_assignment};
 use cosim_master::{MasterSettings, Signals};
 use fmi_import::Fmu;
-use ssp_system::ResolvedSystem;
 
-use super::system_run::{self, OpenSystem};
-use super::{CliError, CliResult, SimulateArgs, split_assignment};
+use super::system_run::Console;
+use super::{CliError, CliResult, SimulateArgs};
 
 pub fn simulate(args: &SimulateArgs, quiet: bool) -> CliResult {
     let fmu = Fmu::open(&args.fmu)?;
     let md = fmu.model_description();
     let name = fmu.model_identifier().to_string();
-    let system = ResolvedSystem::single_component(&name, md)?;
     let experiment = md.default_experiment.clone().unwrap_or_default();
     let start = args.start_time.or(experiment.start_time).unwrap_or(0.0);
     let stop = args
@@ -32,21 +31,19 @@ pub fn simulate(args: &SimulateArgs, quiet: bool) -> CliResult {
         .output_interval
         .or(experiment.step_size)
         .unwrap_or((stop - start) / 500.0);
-    let mut open = OpenSystem {
-        _loaded: None,
-        fmus: vec![fmu],
-        system,
-    };
+    let mut open = OpenSystem::single_fmu(fmu)?;
     for text in &args.start_values {
         let (variable, value) = split_assignment(text)?;
         open.set_start_value(0, variable, value, "--start-value")?;
     }
     let mut signals = Signals::new();
-    system_run::add_input_file(&mut signals, args.input_file.as_deref())?;
+    session::add_input_file(&mut signals, args.input_file.as_deref())?;
     let settings = MasterSettings::new(start, stop, interval);
-    let mut results =
-        system_run::run_master(&open, signals, settings, args.outputs.log_fmi_calls, quiet)?
-            .results;
+    let mut console = Console::new(quiet);
+    let mut results = open
+        .run(signals, settings, args.outputs.log_fmi_calls, &mut console)?
+        .results;
+    console.finish();
     let prefix = format!("{name}.");
     results.rename_columns(|column| column.strip_prefix(&prefix).unwrap_or(column).to_string());
     match &args.outputs.output_file {

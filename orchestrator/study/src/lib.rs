@@ -1,5 +1,41 @@
-//! The paper's experiments on the bundled CE150 + FISC system: the scenarios (design note
-//! section 8), the metrics (section 9) and the figure.
+//! The CE150 study: the paper's experiments on any system that carries the study annotation.
+//!
+//! - [`scenarios`]: the five scenarios of the paper's Figs. 6-9 (docs/model.md section 8);
+//! - [`layout`]: what the study reads from a system file: the controller component, its axes,
+//!   variants, figure panels and where its presets are;
+//! - [`locate`]: where systems and FMUs are found at run time;
+//! - [`run`]: one scenario flown by one controller, with its metrics;
+//! - [`metrics`]: the per-axis metrics (section 9);
+//! - [`plot`]: the figure of one run, and the overlay of several.
+use std::fmt;
+
+pub mod layout;
+pub mod locate;
 pub mod metrics;
 pub mod plot;
+pub mod run;
 pub mod scenarios;
+
+/// Why a study run could not be made: one message for the user.
+#[derive(Debug)]
+pub struct StudyError(pub String);
+
+impl fmt::Display for StudyError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for StudyError {}
+
+impl From<cosim_master::SessionError> for StudyError {
+    fn from(e: cosim_master::SessionError) -> Self {
+        StudyError(e.0)
+    }
+}
+
+impl From<ssp_system::SystemError> for StudyError {
+    fn from(e: ssp_system::SystemError) -> Self {
+        StudyError(e.to_string())
+    }
+}

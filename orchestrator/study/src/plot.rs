@@ -1,5 +1,7 @@
-//! The figure of a CE150 run, like the paper's Figs. 4-9: angles against their references, the
-//! two controls, the sliding variables and the identifier's estimates, as one PNG.
+//! The figure of a CE150 run, like the paper's Figs. 4-9: the panels that the system's study
+//! annotation lists (for the FISC: angles against their references, the two controls, the
+//! sliding variables and the identifier's estimates), as one PNG; and the overlay of several
+//! runs on shared axes (the paper's Figs. 6-7).
 //!
 //! Text is rendered with the DejaVu Sans font embedded in the binary (crate `dejavu`), so the
 //! plot needs no system fonts.
@@ -10,58 +12,10 @@ use std::sync::Once;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
+use crate::layout::{AxisLayout, Panel};
+
 /// A column of the results by name (`time`, `plant.x[1]`, ...).
 pub type Columns<'a> = dyn Fn(&str) -> Option<&'a [f64]> + 'a;
-
-struct Panel {
-    title: &'static str,
-    unit: &'static str,
-    /// `(column, legend)`.
-    series: &'static [(&'static str, &'static str)],
-}
-
-const PANELS: [Panel; 6] = [
-    Panel {
-        title: "(a) elevation psi",
-        unit: "rad",
-        series: &[("plant.x[1]", "psi"), ("controller.psi_ref", "psi_ref")],
-    },
-    Panel {
-        title: "(b) azimuth phi",
-        unit: "rad",
-        series: &[("plant.x[5]", "phi"), ("controller.phi_ref", "phi_ref")],
-    },
-    Panel {
-        title: "(c) control u1",
-        unit: "MU",
-        series: &[("controller.u1", "u1")],
-    },
-    Panel {
-        title: "(d) control u2",
-        unit: "MU",
-        series: &[("controller.u2", "u2")],
-    },
-    Panel {
-        title: "(e) sliding variables",
-        unit: "",
-        series: &[
-            ("controller.sigma_h", "sigma_h"),
-            ("controller.sigma_v", "sigma_v"),
-        ],
-    },
-    Panel {
-        title: "(f) identifier estimates",
-        unit: "",
-        series: &[
-            ("controller.a_h21", "a_h21"),
-            ("controller.a_h22", "a_h22"),
-            ("controller.a_h23", "a_h23"),
-            ("controller.a_v22", "a_v22"),
-            ("controller.a_v23", "a_v23"),
-            ("controller.a_v55", "a_v55"),
-        ],
-    },
-];
 
 fn register_embedded_font() -> Result<(), String> {
     static REGISTER: Once = Once::new();
@@ -77,8 +31,14 @@ fn register_embedded_font() -> Result<(), String> {
 /// 1600-pixel-wide plot shows.
 const MAX_POINTS: usize = 4000;
 
-/// Writes the figure to `path` (PNG). Panels whose columns are missing are left out.
-pub fn write_png(path: &Path, title: &str, columns: &Columns<'_>) -> Result<(), String> {
+/// Writes the figure of `panels` to `path` (PNG), two panels a row. Panels whose columns are
+/// missing are left out.
+pub fn write_png(
+    path: &Path,
+    title: &str,
+    panels: &[Panel],
+    columns: &Columns<'_>,
+) -> Result<(), String> {
     register_embedded_font()?;
     let time = columns("time").ok_or("the results have no time column")?;
     let err = |e: &dyn std::fmt::Display| format!("plotting {}: {e}", path.display());
@@ -87,17 +47,17 @@ pub fn write_png(path: &Path, title: &str, columns: &Columns<'_>) -> Result<(), 
     let root = root
         .titled(title, ("sans-serif", 26))
         .map_err(|e| err(&e))?;
-    let areas = root.split_evenly((3, 2));
+    let areas = root.split_evenly((panels.len().div_ceil(2).max(1), 2));
     let stride = time.len().div_ceil(MAX_POINTS).max(1);
     let (t0, t1) = (
         time.first().copied().unwrap_or(0.0),
         time.last().copied().unwrap_or(1.0),
     );
-    for (panel, area) in PANELS.iter().zip(areas.iter()) {
+    for (panel, area) in panels.iter().zip(areas.iter()) {
         let series: Vec<(&str, &[f64])> = panel
             .series
             .iter()
-            .filter_map(|(column, legend)| columns(column).map(|v| (*legend, v)))
+            .filter_map(|s| columns(&s.column).map(|v| (s.label.as_str(), v)))
             .collect();
         if series.is_empty() {
             continue;
@@ -114,7 +74,7 @@ pub fn write_png(path: &Path, title: &str, columns: &Columns<'_>) -> Result<(), 
         }
         let pad = ((hi - lo) * 0.08).max(1e-3);
         let mut chart = ChartBuilder::on(area)
-            .caption(panel.title, ("sans-serif", 20))
+            .caption(&panel.title, ("sans-serif", 20))
             .margin(8)
             .x_label_area_size(32)
             .y_label_area_size(60)
@@ -123,7 +83,7 @@ pub fn write_png(path: &Path, title: &str, columns: &Columns<'_>) -> Result<(), 
         chart
             .configure_mesh()
             .x_desc("t [s]")
-            .y_desc(panel.unit)
+            .y_desc(&panel.unit)
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(|e| err(&e))?;
@@ -149,6 +109,126 @@ pub fn write_png(path: &Path, title: &str, columns: &Columns<'_>) -> Result<(), 
             .label_font(("sans-serif", 14))
             .draw()
             .map_err(|e| err(&e))?;
+    }
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+/// One run of an overlay: its legend label, its axes and its columns.
+pub struct OverlayRun<'a> {
+    pub label: &'a str,
+    pub axes: &'a [AxisLayout],
+    pub columns: Box<dyn Fn(&str) -> Option<&'a [f64]> + 'a>,
+}
+
+/// Writes the overlay of `runs` to `path` (PNG): per axis of the first run, a panel of every
+/// run's output with the reference (of the first run, dashed) and a panel of every run's
+/// control; runs are matched by axis name.
+pub fn write_overlay_png(path: &Path, title: &str, runs: &[OverlayRun<'_>]) -> Result<(), String> {
+    register_embedded_font()?;
+    let first = runs.first().ok_or("nothing to compare")?;
+    let time = (first.columns)("time").ok_or("the results have no time column")?;
+    let err = |e: &dyn std::fmt::Display| format!("plotting {}: {e}", path.display());
+    let root =
+        BitMapBackend::new(path, (1600, 400 * first.axes.len().max(1) as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let root = root
+        .titled(title, ("sans-serif", 26))
+        .map_err(|e| err(&e))?;
+    let areas = root.split_evenly((first.axes.len().max(1), 2));
+    let stride = time.len().div_ceil(MAX_POINTS).max(1);
+    let (t0, t1) = (
+        time.first().copied().unwrap_or(0.0),
+        time.last().copied().unwrap_or(1.0),
+    );
+    for (i, axis) in first.axes.iter().enumerate() {
+        for (j, what) in ["output", "control"].iter().enumerate() {
+            let Some(area) = areas.get(2 * i + j) else {
+                continue;
+            };
+            // (legend, values, dashed)
+            let mut series: Vec<(String, &[f64], bool)> = Vec::new();
+            if *what == "output" {
+                if let Some(values) = (first.columns)(&axis.reference) {
+                    series.push((format!("{} reference", axis.name), values, true));
+                }
+            }
+            for run in runs {
+                let Some(own) = run.axes.iter().find(|a| a.name == axis.name) else {
+                    continue;
+                };
+                let column = if *what == "output" {
+                    &own.output
+                } else {
+                    &own.control
+                };
+                if let Some(values) = (run.columns)(column) {
+                    series.push((run.label.to_string(), values, false));
+                }
+            }
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for (_, values, _) in &series {
+                for v in values.iter().filter(|v| v.is_finite()) {
+                    lo = lo.min(*v);
+                    hi = hi.max(*v);
+                }
+            }
+            if !(lo.is_finite() && hi.is_finite()) {
+                continue;
+            }
+            let pad = ((hi - lo) * 0.08).max(1e-3);
+            let caption = if *what == "output" {
+                format!("{} and its reference", axis.name)
+            } else {
+                format!("control of {}", axis.name)
+            };
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, ("sans-serif", 20))
+                .margin(8)
+                .x_label_area_size(32)
+                .y_label_area_size(60)
+                .build_cartesian_2d(t0..t1.max(t0 + 1e-9), (lo - pad)..(hi + pad))
+                .map_err(|e| err(&e))?;
+            chart
+                .configure_mesh()
+                .x_desc("t [s]")
+                .label_style(("sans-serif", 14))
+                .draw()
+                .map_err(|e| err(&e))?;
+            for (k, (legend, values, dashed)) in series.iter().enumerate() {
+                let color = if *dashed {
+                    BLACK.to_rgba()
+                } else {
+                    Palette99::pick(k).to_rgba()
+                };
+                let points: Vec<(f64, f64)> = time
+                    .iter()
+                    .zip(values.iter())
+                    .step_by(stride)
+                    .map(|(t, v)| (*t, *v))
+                    .collect();
+                let style = color.stroke_width(2);
+                let drawn = if *dashed {
+                    chart
+                        .draw_series(DashedLineSeries::new(points, 8, 6, style))
+                        .map_err(|e| err(&e))?
+                } else {
+                    chart
+                        .draw_series(LineSeries::new(points, style))
+                        .map_err(|e| err(&e))?
+                };
+                drawn.label(legend.clone()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                });
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 14))
+                .draw()
+                .map_err(|e| err(&e))?;
+        }
     }
     root.present().map_err(|e| err(&e))?;
     Ok(())

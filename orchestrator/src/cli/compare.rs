@@ -1,0 +1,96 @@
+//! `orchestrator compare SCENARIO --controller fisc:takagi-sugeno --controller pid ...`: every
+//! controller flies the same scenario; one metrics table with a row per controller and axis, one
+//! CSV whose columns are prefixed per run, one overlay figure on shared axes (the paper's
+//! Figs. 6-7), one JSON with every run's metrics.
+
+use ce150_study::metrics;
+use ce150_study::plot;
+use ce150_study::run::{self, ControllerChoice, StudyRun};
+
+use super::report::{ensure_parent, title};
+use super::scenario::{find_scenario, request};
+use super::system_run::Console;
+use super::{CliError, CliResult, CompareArgs};
+
+/// The default comparison: the FISC with its default law against the PID.
+const DEFAULT_CONTROLLERS: [&str; 2] = ["fisc", "pid"];
+
+pub fn compare(args: &CompareArgs, quiet: bool) -> CliResult {
+    let scenario = find_scenario(&args.name)?;
+    let a = &args.system_args;
+    let texts: Vec<String> = if args.controllers.is_empty() {
+        DEFAULT_CONTROLLERS.iter().map(|s| s.to_string()).collect()
+    } else {
+        args.controllers.clone()
+    };
+    let choices = texts
+        .iter()
+        .map(|t| t.parse::<ControllerChoice>())
+        .collect::<Result<Vec<_>, _>>()?;
+    for (i, choice) in choices.iter().enumerate() {
+        if choices[..i].contains(choice) {
+            return Err(CliError(format!("--controller {choice} is given twice")));
+        }
+    }
+    let mut runs: Vec<StudyRun> = Vec::with_capacity(choices.len());
+    for choice in &choices {
+        let request = request(scenario, &args.study, a).with_controller(choice);
+        let mut console = Console::new(quiet);
+        let study =
+            run::run(&request, &mut console).map_err(|e| CliError(format!("{choice}: {e}")))?;
+        console.finish();
+        runs.push(study);
+    }
+    let labels: Vec<String> = choices.iter().map(ToString::to_string).collect();
+    let settings = [
+        ("scenario", scenario.name.to_string()),
+        ("preset", args.study.preset.clone()),
+    ];
+
+    if let Some(path) = &a.outputs.output_file {
+        ensure_parent(path)?;
+        let tables: Vec<(&str, &cosim_master::Results)> = labels
+            .iter()
+            .zip(&runs)
+            .map(|(label, run)| (label.as_str(), &run.run.results))
+            .collect();
+        cosim_master::Results::side_by_side(&tables)?.write_csv(path)?;
+    }
+    if let Some(path) = &a.plot {
+        ensure_parent(path)?;
+        let overlay: Vec<plot::OverlayRun<'_>> = labels
+            .iter()
+            .zip(&runs)
+            .map(|(label, run)| plot::OverlayRun {
+                label,
+                axes: &run.layout.axes,
+                columns: Box::new(|name| run.run.results.column(name)),
+            })
+            .collect();
+        plot::write_overlay_png(path, &title(&settings), &overlay)?;
+    }
+    let rows: Vec<(&str, &[metrics::AxisMetrics])> = labels
+        .iter()
+        .zip(&runs)
+        .map(|(label, run)| (label.as_str(), run.metrics.as_slice()))
+        .collect();
+    if !quiet {
+        super::print(&metrics::comparison_table(&rows));
+    }
+    if let Some(path) = &a.metrics {
+        ensure_parent(path)?;
+        let step = runs
+            .first()
+            .map_or(String::new(), |r| r.run.settings.step_size.to_string());
+        std::fs::write(
+            path,
+            metrics::comparison_json(
+                scenario.name,
+                &[("preset", args.study.preset.clone()), ("step_size", step)],
+                &rows,
+            ),
+        )
+        .map_err(|e| CliError(format!("writing {}: {e}", path.display())))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,306 @@
+//! One run of the study: a scenario flown by one controller (a system with the study
+//! annotation), with a preset, a variant and any extra start values; and its metrics.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use cosim_master::session::{self, OpenSystem, RunObserver, SystemRun};
+use cosim_master::{Algorithm, Signal, Signals};
+use ssp_system::{Location, ParameterValue, read_ssv};
+
+use crate::StudyError;
+use crate::layout::StudyLayout;
+use crate::locate;
+use crate::metrics::{self, AxisMetrics, AxisSamples};
+use crate::scenarios::Scenario;
+
+/// The controller of the bundled system.
+pub const DEFAULT_CONTROLLER: &str = "fisc";
+
+/// `NAME[:VARIANT]`, e.g. `fisc:sign` or `pid`: the system `ce150-NAME` and one of the
+/// variants its study annotation declares.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ControllerChoice {
+    pub name: String,
+    pub variant: Option<String>,
+}
+
+impl FromStr for ControllerChoice {
+    type Err = StudyError;
+
+    fn from_str(text: &str) -> Result<Self, StudyError> {
+        let (name, variant) = match text.split_once(':') {
+            Some((name, variant)) => (name, Some(variant)),
+            None => (text, None),
+        };
+        if name.is_empty() || variant.is_some_and(str::is_empty) {
+            return Err(StudyError(format!(
+                "--controller {text}: expected NAME or NAME:VARIANT (e.g. fisc:sign, pid)"
+            )));
+        }
+        Ok(Self {
+            name: name.to_string(),
+            variant: variant.map(str::to_string),
+        })
+    }
+}
+
+impl fmt::Display for ControllerChoice {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match &self.variant {
+            Some(variant) => write!(f, "{}:{variant}", self.name),
+            None => f.write_str(&self.name),
+        }
+    }
+}
+
+/// Which system flies the scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SystemChoice {
+    /// A system file given explicitly.
+    File(PathBuf),
+    /// The system of a controller, found on the search path.
+    Controller(String),
+}
+
+/// Everything that defines one run of the study.
+#[derive(Clone, Debug)]
+pub struct StudyRequest {
+    pub scenario: &'static Scenario,
+    pub system: SystemChoice,
+    /// A variant of the controller (`None`: the annotation's default).
+    pub variant: Option<String>,
+    /// A preset shipped by the presets component's FMU (`resources/<preset>.ssv`).
+    pub preset: String,
+    /// `COMPONENT.NAME=VALUE`, applied last.
+    pub start_values: Vec<String>,
+    /// An input file whose columns replace some of the scenario's signals.
+    pub input_file: Option<PathBuf>,
+    /// `COMPONENT=PATH`.
+    pub fmu_overrides: Vec<String>,
+    /// Folders searched for systems and FMUs before the default search path.
+    pub search_dirs: Vec<PathBuf>,
+    pub stop_time: Option<f64>,
+    pub step_size: Option<f64>,
+    pub algorithm: Algorithm,
+    pub log_fmi_calls: bool,
+}
+
+impl StudyRequest {
+    /// A request with the defaults: the FISC, its default variant, the `paper` preset.
+    pub fn new(scenario: &'static Scenario) -> Self {
+        Self {
+            scenario,
+            system: SystemChoice::Controller(DEFAULT_CONTROLLER.to_string()),
+            variant: None,
+            preset: "paper".to_string(),
+            start_values: Vec::new(),
+            input_file: None,
+            fmu_overrides: Vec::new(),
+            search_dirs: Vec::new(),
+            stop_time: None,
+            step_size: None,
+            algorithm: Algorithm::GaussSeidel,
+            log_fmi_calls: false,
+        }
+    }
+
+    /// The request for `choice` (its system and variant).
+    pub fn with_controller(mut self, choice: &ControllerChoice) -> Self {
+        self.system = SystemChoice::Controller(choice.name.clone());
+        self.variant = choice.variant.clone();
+        self
+    }
+}
+
+/// A finished run of the study.
+#[derive(Debug)]
+pub struct StudyRun {
+    pub run: SystemRun,
+    pub layout: StudyLayout,
+    /// The system file that ran.
+    pub system_file: PathBuf,
+    /// The variant that ran, if the controller has variants.
+    pub variant: Option<String>,
+    pub metrics: Vec<AxisMetrics>,
+}
+
+impl StudyRun {
+    /// How the run is named in tables, legends and column prefixes: `FISC takagi-sugeno`.
+    pub fn label(&self) -> String {
+        match &self.variant {
+            Some(variant) => format!("{} {variant}", self.layout.label),
+            None => self.layout.label.clone(),
+        }
+    }
+}
+
+/// Applies the preset `name` from the FMU of component `component`: `resources/<name>.ssv`.
+pub fn apply_preset(open: &mut OpenSystem, component: usize, name: &str) -> Result<(), StudyError> {
+    let resources = open.fmus[component].unpack_dir().join("resources");
+    let file = resources.join(format!("{name}.ssv"));
+    // A preset is a file name in resources/, never a path.
+    let plain_name = !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if !plain_name || !file.exists() {
+        let mut available: Vec<String> = std::fs::read_dir(&resources)
+            .map(|dir| {
+                dir.filter_map(|e| e.ok())
+                    .filter_map(|e| {
+                        e.file_name()
+                            .to_str()?
+                            .strip_suffix(".ssv")
+                            .map(str::to_string)
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        available.sort();
+        return Err(StudyError(format!(
+            "no preset \"{name}\" in the {} FMU (it ships: {})",
+            open.system.components[component].name,
+            if available.is_empty() {
+                "none".to_string()
+            } else {
+                available.join(", ")
+            }
+        )));
+    }
+    let set = read_ssv(&file)?;
+    for parameter in &set.parameters {
+        open.set_value(
+            component,
+            &parameter.name,
+            &parameter.value,
+            &parameter.location,
+        )?;
+    }
+    Ok(())
+}
+
+/// The metrics of every axis of `layout` over `results`.
+pub fn axis_metrics(
+    results: &cosim_master::Results,
+    layout: &StudyLayout,
+    scenario: Option<&Scenario>,
+) -> Result<Vec<AxisMetrics>, StudyError> {
+    let column = |name: &str| {
+        results.column(name).ok_or_else(|| {
+            StudyError(format!(
+                "the results have no column {name} (the study annotation names it)"
+            ))
+        })
+    };
+    let targets = scenario.and_then(|s| s.step_targets);
+    layout
+        .axes
+        .iter()
+        .enumerate()
+        .map(|(i, axis)| {
+            Ok(metrics::axis_metrics(&AxisSamples {
+                axis: &axis.name,
+                time: results.time(),
+                output: column(&axis.output)?,
+                reference: column(&axis.reference)?,
+                control: column(&axis.control)?,
+                step_target: targets.map(|(psi, phi)| if i == 0 { psi } else { phi }),
+            }))
+        })
+        .collect()
+}
+
+/// The system file of a request.
+pub fn system_file(request: &StudyRequest) -> Result<PathBuf, StudyError> {
+    match &request.system {
+        SystemChoice::File(path) => Ok(path.clone()),
+        SystemChoice::Controller(name) => {
+            locate::find_system(name, &locate::search_path(&request.search_dirs))
+        }
+    }
+}
+
+/// Opens the system of `request`, applies preset, variant and start values; returns the open
+/// system, its study layout and the variant applied.
+pub fn prepare(
+    request: &StudyRequest,
+) -> Result<(OpenSystem, StudyLayout, PathBuf, Option<String>), StudyError> {
+    let system_file = system_file(request)?;
+    let locator = session::locator(
+        &request.fmu_overrides,
+        locate::search_path(&request.search_dirs),
+    )?;
+    let mut open = OpenSystem::open(&system_file, &locator)?;
+    let description = &open
+        .loaded
+        .as_ref()
+        .ok_or_else(|| StudyError("a study system is a system file".to_string()))?
+        .description;
+    let layout = StudyLayout::from_description(description)?;
+    let controller = open.component(&layout.controller)?;
+    let presets = open.component(&layout.presets)?;
+    apply_preset(&mut open, presets, &request.preset)?;
+    let variant = layout.variant(request.variant.as_deref())?.cloned();
+    if let Some(variant) = &variant {
+        let origin = format!("variant {}", variant.name);
+        for (name, value) in &variant.values {
+            open.set_start_value(controller, name, value, &origin)?;
+        }
+    }
+    open.apply_start_values(&request.start_values, "--start-value")?;
+    Ok((open, layout, system_file, variant.map(|v| v.name)))
+}
+
+/// The signals of a scenario on `open`'s system inputs; an input file may replace some.
+pub fn scenario_signals(
+    open: &OpenSystem,
+    scenario: &Scenario,
+    input_file: Option<&Path>,
+) -> Result<Signals, StudyError> {
+    let mut signals = Signals::new();
+    session::add_input_file(&mut signals, input_file)?;
+    let from_file: Vec<String> = signals.names().map(str::to_string).collect();
+    for input in &open.system.system_inputs {
+        if !from_file.contains(&input.name) {
+            signals.insert(
+                input.name.clone(),
+                Signal::function(scenario.signal(&input.name)),
+            );
+        }
+    }
+    Ok(signals)
+}
+
+/// Runs one request.
+pub fn run(request: &StudyRequest, observer: &mut dyn RunObserver) -> Result<StudyRun, StudyError> {
+    let (open, layout, system_file, variant) = prepare(request)?;
+    let signals = scenario_signals(&open, request.scenario, request.input_file.as_deref())?;
+    let mut settings = open.settings(
+        request.stop_time,
+        request.step_size,
+        Some(request.scenario.stop_time),
+    )?;
+    settings.algorithm = request.algorithm;
+    let run = open.run(signals, settings, request.log_fmi_calls, observer)?;
+    let metrics = axis_metrics(&run.results, &layout, Some(request.scenario))?;
+    Ok(StudyRun {
+        run,
+        layout,
+        system_file,
+        variant,
+        metrics,
+    })
+}
+
+/// A location for messages about a value given on the command line.
+pub fn option_location(option: &str) -> Location {
+    Location::file(Path::new(option))
+}
+
+/// A variant value as a parameter value of the controller (for callers that set variants
+/// themselves).
+pub fn text_value(text: &str) -> ParameterValue {
+    ParameterValue::Enumeration(text.to_string())
+}
