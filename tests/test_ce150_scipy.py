@@ -1,6 +1,6 @@
 """CE150.fmu simulated by FMPy against an independent SciPy integration of eq. (4.1).
 
-The reference here is written from the design note (section 2) alone: it shares no code or data
+The reference here is written from docs/model.md (section 2) alone: it shares no code or data
 with the Rust model. Both sides integrate the same zero-order-hold input signal:
 
 * FMPy's co-simulation loop calls ``Input.apply(t_k)`` and then ``doStep(t_k, h)`` at every
@@ -26,7 +26,7 @@ from scipy.integrate import solve_ivp
 
 H = 1e-3  # communication step and output interval [s]
 
-# Table 2 (Morbidi 2006/2007) and the design note's actuator range.
+# Table 2 (Morbidi 2006/2007) and docs/model.md's actuator range.
 TABLE_2 = {
     "tau_g": 0.0383,
     "a1": 0.186,

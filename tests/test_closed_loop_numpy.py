@@ -1,14 +1,14 @@
-"""The closed loop against an independent NumPy implementation of the design note's scheme.
+"""The closed loop against an independent NumPy implementation of the scheme of docs/model.md section 6.
 
 ``closed_loop/numpy_reference.py`` implements plant, identifier, FISC, the co-simulation order and
-the scenarios from the design note alone. Here it is compared with
+the scenarios from docs/model.md alone. Here it is compared with
 
 * the FMPy master (``closed_loop/fmpy_master.py``, Gauss-Seidel of section 6) over our FMUs:
   the ``step`` scenario with the paper preset to 1e-6 rad on psi and phi (the issue's criterion),
   and, as further evidence, the other scenarios, the robust preset and the Mamdani law;
 * the orchestrator's ``scenario step`` run (the issue's criterion, 1e-6 rad);
 
-and the paper's qualitative results (design note section 9) are asserted on the reference.
+and the paper's qualitative results (docs/model.md section 9) are asserted on the reference.
 """
 
 from __future__ import annotations
@@ -128,7 +128,7 @@ def test_step_orchestrator_matches_numpy_reference(orchestrator_bin, tmp_path):
 
 
 # ---------------------------------------------------------------------------------------------
-# The paper's qualitative results (design note section 9), on the reference
+# The paper's qualitative results (docs/model.md section 9), on the reference
 
 
 def test_step_settles_without_steady_state_error():
@@ -156,7 +156,7 @@ def test_step_psi_first_dips_slightly_negative():
 
 
 def test_sign_law_chatters_far_more_than_the_fuzzy_law():
-    """TV(u)/s of sign is at least 100x that of Takagi-Sugeno (design note: thousands)."""
+    """TV(u)/s of sign is at least 100x that of Takagi-Sugeno (docs/model.md: thousands)."""
     fuzzy = runs.reference("step", "paper")
     sign = runs.reference("step", "paper", "sign")
     for name in ("u1", "u2"):
@@ -189,7 +189,7 @@ def test_robust_preset_survives_track_square_and_paper_preset_does_not():
         assert abs(robust.phi[k] - robust.signals["phi_ref"][k]) < 0.02
     assert np.min(robust.controller["u2"]) >= -0.4455
     paper = runs.reference("track-square", "paper")
-    assert np.max(np.abs(paper.phi)) > 5.0  # the paper preset runs away (design note section 5)
+    assert np.max(np.abs(paper.phi)) > 5.0  # the paper preset runs away (docs/model.md section 5)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -250,7 +250,7 @@ def test_plant_rk4_substeps_and_clipping():
 def test_identifier_starts_at_the_jacobian():
     c = ref.preset("paper")
     Ah, Av = ref.jacobian_h(c), ref.jacobian_v(c)
-    # The values quoted in design note section 3.
+    # The values quoted in docs/model.md section 3.
     assert Ah[1][0] == pytest.approx(-8.764, abs=1e-3)
     assert Ah[1][1] == pytest.approx(-1.144, abs=1e-3)
     assert Ah[1][2] == pytest.approx(-10.18, abs=1e-2)

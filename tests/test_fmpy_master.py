@@ -1,6 +1,6 @@
 """The FMPy master (``closed_loop/fmpy_master.py``) against the orchestrator.
 
-Both masters drive the same two FMUs in the same Gauss-Seidel order (design note section 6) and
+Both masters drive the same two FMUs in the same Gauss-Seidel order (docs/model.md section 6) and
 do no arithmetic of their own on the exchanged values, so the trajectories must agree to
 rounding (1e-12), whatever the switching law: even the chattering sign law is reproduced
 exactly when both sides feed the FMUs the same doubles.

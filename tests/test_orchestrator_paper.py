@@ -1,4 +1,4 @@
-"""The paper's qualitative results (design note section 9), asserted on orchestrator runs.
+"""The paper's qualitative results (docs/model.md section 9), asserted on orchestrator runs.
 
 Each run is ``orchestrator scenario NAME [--preset P] [--switching S] --output-file X.csv
 --metrics X.json --quiet`` (h = 1 ms, 0..50 s, about 0.1 s of simulation each). The assertions use
@@ -11,7 +11,7 @@ agree, so a wrong metric cannot hide a wrong trajectory (or the reverse).
 * ``disturbance-step``: both errors return within 2 % of the step (|e| <= 0.01 rad) after the
   pulse, by t = 40 s, and stay there;
 * ``track-square``: the robust preset survives (small errors at the end of each half period, phi
-  bounded), the paper preset runs away (design note section 5);
+  bounded), the paper preset runs away (docs/model.md section 5);
 * the outputs: the plot is a PNG, the CSV header is ``time`` then ``component.variable``.
 """
 
@@ -127,7 +127,7 @@ def test_results_header_and_plot_file(scenario_run):
     bad = [name for name in run.header[1:] if not pattern.match(name)]
     assert not bad, f"columns not named component.variable: {bad}"
     assert len(set(run.header)) == len(run.header), "duplicate column names"
-    # The contract of design note section 7: every plant state, both controls, the references.
+    # The contract of docs/model.md section 7: every plant state, both controls, the references.
     for name in [f"plant.x[{i}]" for i in range(1, 10)] + [
             "controller.u1", "controller.u2", "controller.psi_ref", "controller.phi_ref",
             "controller.sigma_h", "controller.sigma_v"]:

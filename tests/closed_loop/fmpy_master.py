@@ -5,7 +5,7 @@ order, addressed by name only (value references are read from each FMU's modelDe
 
 Two algorithms:
 
-* ``gauss-seidel`` (design note section 6, the orchestrator's default): at each t_k = k h, read
+* ``gauss-seidel`` (docs/model.md section 6, the orchestrator's default): at each t_k = k h, read
   the plant's x(t_k); set it and the references at t_k on the controller; read the controller's
   outputs (direct feedthrough: they follow at once from x_k and the controller state c_k); set
   u1, u2 and the disturbances at t_k on the plant; ``doStep(t_k, h)`` on the controller, then on
@@ -46,7 +46,7 @@ PRESET_PARAMETERS = ("W_h", "Phi_h", "W_v", "Phi_v", "u1_min", "u1_max", "u2_min
 
 
 def preset_values(name: str) -> dict[str, float]:
-    """The FISC parameter values of preset ``name`` (design note section 5)."""
+    """The FISC parameter values of preset ``name`` (docs/model.md section 5)."""
     params = ref.preset(name)
     return {p: float(getattr(params, p)) for p in PRESET_PARAMETERS}
 
@@ -142,7 +142,7 @@ def run_closed_loop(
     controller_start_values: dict | None = None,
     plant_start_values: dict | None = None,
 ) -> MasterRun:
-    """Runs one scenario of design note section 8 over our two FMUs.
+    """Runs one scenario of docs/model.md section 8 over our two FMUs.
 
     ``preset`` (``paper``/``robust``) is applied by setReal before initialization, then
     ``switching`` (an item name of the FMU's ``SwitchingLaw`` enumeration) and the optional

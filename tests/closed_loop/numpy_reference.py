@@ -1,6 +1,6 @@
-"""An independent implementation of the CE150 + FISC closed loop of the design note.
+"""An independent implementation of the CE150 + FISC closed loop of docs/model.md.
 
-Written from ``/work/shared/design/ce150-fisc.md`` alone (sections 2-6 and 8); it shares no code
+Written from ``docs/model.md`` alone (sections 2-6 and 8); it shares no code
 or data with the Rust crates. It is the yardstick the FMUs and the masters are measured against,
 so it favours clarity over generality:
 
@@ -67,7 +67,7 @@ SWITCHING_LAWS = ("takagi_sugeno", "mamdani", "sign")
 
 @dataclass(frozen=True)
 class ControllerParameters:
-    """The FISC parameters (design note sections 4-5), named as in the FMU."""
+    """The FISC parameters (docs/model.md sections 4-5), named as in the FMU."""
 
     alpha1_h: tuple[float, ...] = (0.7, 0.14, 1.0, 1.8)
     alpha2_h: tuple[float, ...] = (0.7, 0.1, 0.0, 0.0)
@@ -110,7 +110,7 @@ PRESETS: dict[str, dict[str, float]] = {
     "paper": {},  # the defaults are the paper's values
     "robust": {"W_h": 2.0, "W_v": 2.0, "u2_min": -0.4455},
 }
-"""The controller presets of design note section 5, as overrides of the defaults."""
+"""The controller presets of docs/model.md section 5, as overrides of the defaults."""
 
 
 def preset(name: str, **overrides) -> ControllerParameters:
@@ -185,7 +185,7 @@ SCENARIOS: dict[str, Callable[[float], Signals]] = {
     "disturbance-step": _disturbance_step,
     "disturbance-sine": _disturbance_sine,
 }
-"""The five scenarios of design note section 8, 0..50 s, as functions of time."""
+"""The five scenarios of docs/model.md section 8, 0..50 s, as functions of time."""
 
 
 # ---------------------------------------------------------------------------------------------

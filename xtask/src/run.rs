@@ -83,6 +83,8 @@ pub fn test(options: &[String]) -> Result<(), String> {
     };
     let mut command = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".to_string()));
     command.args(["test", "--workspace", "--release"]);
+    // The FMUs were just packaged: a test that needs them must not skip.
+    command.env("ORCHESTRATOR_REQUIRE_FMUS", "1");
     if let Some(dir) = &pythonfmu_dir {
         command.env("ORCHESTRATOR_TEST_PYTHONFMU_DIR", dir);
     }

@@ -9,7 +9,7 @@
 //! 5. every component steps from t_k with h (in the order).
 //!
 //! For the CE150 system (order plant, controller; the plant has no feedthrough, the controller
-//! has) this is exactly the design note's scheme: get plant x_k; set x_k and the references on
+//! has) this is exactly the scheme of docs/model.md section 6: get plant x_k; set x_k and the references on
 //! the controller; get u_k; set u_k and the disturbances on the plant; doStep both.
 //!
 //! [`Algorithm::GaussSeidel`]: super::Algorithm::GaussSeidel

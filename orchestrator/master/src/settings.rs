@@ -5,7 +5,7 @@ use super::error::MasterError;
 /// How a communication step is coordinated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Algorithm {
-    /// Gauss-Seidel at the communication point (the default; design note section 6). At t_k,
+    /// Gauss-Seidel at the communication point (the default; docs/model.md section 6). At t_k,
     /// components are evaluated in dependency order: each gets its inputs whose sources are
     /// already evaluated at t_k, then its outputs are read; the inputs fed by components later in
     /// the order are set after all have been evaluated; then every component steps from t_k to

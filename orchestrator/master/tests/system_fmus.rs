@@ -1,6 +1,6 @@
 //! The bundled system with the packaged FMUs (`target/fmu/CE150.fmu`, `target/fmu/FISC.fmu`):
 //! the SSD agrees with the FMUs' model descriptions (names, kinds, types, feedthrough), and the
-//! master reproduces, call for call, the design note's scheme written out by hand over the
+//! master reproduces, call for call, the scheme of docs/model.md section 6 written out by hand over the
 //! importer's API.
 //!
 //! Needs the FMUs built (`cargo xtask` packages them into target/fmu); without them the tests
@@ -64,7 +64,7 @@ fn the_bundled_ssd_matches_the_packaged_fmus() {
     }
 }
 
-/// The design note's scheme written out by hand over the importer's API.
+/// docs/model.md's scheme written out by hand over the importer's API.
 fn by_hand(system: &ResolvedSystem, fmus: &[Fmu], steps: usize, h: f64) -> (Vec<f64>, Vec<f64>) {
     let mut units = instances(fmus, system);
     let (plant, controller) = (&system.components[0], &system.components[1]);

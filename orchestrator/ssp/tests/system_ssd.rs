@@ -60,7 +60,7 @@ fn bundled_ce150_system_parses_and_resolves() {
 
     let system = resolve_ce150(&bundled_ssd()).unwrap();
     assert!(system.warnings.is_empty(), "{:?}", system.warnings);
-    // The plant has no feedthrough, so it is evaluated first (design note section 6).
+    // The plant has no feedthrough, so it is evaluated first (docs/model.md section 6).
     assert_eq!(system.order, vec![0, 1]);
     assert!(!system.components[0].has_feedthrough());
     assert!(system.components[1].has_feedthrough());

@@ -3,7 +3,7 @@
 //! It calls the model code directly ([`fmu_plant::integrate`], [`DecentralizedController`]):
 //! no export layer, no importer, no dynamic loading, no value references. Each communication
 //! point t_k = k h does what the orchestrator's Gauss-Seidel master does over the two FMUs
-//! (design note section 6):
+//! (docs/model.md section 6):
 //!
 //! 1. the scenario's references (and disturbances) are evaluated at t_k;
 //! 2. the controller's outputs u_k follow from x_k, the references and its state c_k;

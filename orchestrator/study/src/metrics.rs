@@ -1,4 +1,4 @@
-//! The per-axis metrics of design note section 9, over sampled trajectories.
+//! The per-axis metrics of docs/model.md section 9, over sampled trajectories.
 //!
 //! - overshoot: % of the step by which the response passes the target (0 if it never does);
 //! - rise time: from the first 10 % crossing to the first 90 % crossing of the step;

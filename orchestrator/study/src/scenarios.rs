@@ -1,4 +1,4 @@
-//! The five scenarios of the paper's Figs. 6-9 (design note section 8), as signals on the
+//! The five scenarios of the paper's Figs. 6-9 (docs/model.md section 8), as signals on the
 //! bundled system's input connectors.
 //!
 //! Every scenario runs 0..50 s. References come with their exact derivatives (the controller's

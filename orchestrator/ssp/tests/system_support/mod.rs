@@ -165,7 +165,7 @@ pub fn model(
     }
 }
 
-/// The CE150 plant's interface (design note section 7): inputs u1, u2, d_psi, d_phi; outputs
+/// The CE150 plant's interface (docs/model.md section 7): inputs u1, u2, d_psi, d_phi; outputs
 /// x[1]..x[9] (initial exact), psi, phi, all without feedthrough; a few parameters.
 pub fn ce150() -> ModelDescription {
     let mut vars = vec![

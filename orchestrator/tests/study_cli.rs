@@ -1,0 +1,348 @@
+//! The study commands as a user runs them: `scenario` and `compare` with controllers, their
+//! outputs (CSV columns, table, JSON, figure) and exit codes, and a binary copied to an empty
+//! folder with the packaged `.fmu`/`.ssp` files, far from the build tree.
+//!
+//! These need the packaged FMUs and systems (`cargo xtask fmus`); without them they print a
+//! note, unless ORCHESTRATOR_REQUIRE_FMUS is set (as `cargo xtask test` does), then they fail.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BINARY: &str = env!("CARGO_BIN_EXE_orchestrator");
+
+/// The packaged files the study needs.
+const PACKAGED: [&str; 5] = [
+    "CE150.fmu",
+    "FISC.fmu",
+    "PID.fmu",
+    "ce150-fisc.ssp",
+    "ce150-pid.ssp",
+];
+
+fn packaged_dir(test: &str) -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu");
+    let missing: Vec<&str> = PACKAGED
+        .iter()
+        .copied()
+        .filter(|f| !dir.join(f).exists())
+        .collect();
+    if missing.is_empty() {
+        return Some(dir);
+    }
+    if std::env::var_os("ORCHESTRATOR_REQUIRE_FMUS").is_some() {
+        panic!(
+            "{test}: {} missing in {}",
+            missing.join(", "),
+            dir.display()
+        );
+    }
+    println!("note: {test} skipped: {missing:?} missing (run `cargo xtask fmus`)");
+    None
+}
+
+fn run(binary: &Path, args: &[&str], cwd: &Path) -> Output {
+    Command::new(binary)
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("the orchestrator binary runs")
+}
+
+fn ok(output: &Output, what: &str) -> String {
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success(),
+        "{what} failed ({:?}):\n{stderr}",
+        output.status
+    );
+    String::from_utf8_lossy(&output.stdout).into_owned()
+}
+
+fn header(csv: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(csv).unwrap();
+    text.lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect()
+}
+
+/// A column of a CSV written by the orchestrator (plain names, no quoting needed here).
+fn column(csv: &Path, name: &str) -> Vec<f64> {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text.lines();
+    let names: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let j = names.iter().position(|n| *n == name).unwrap_or_else(|| {
+        panic!("{} has no column {name}", csv.display());
+    });
+    lines
+        .map(|l| l.split(',').nth(j).unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn compare_overlays_every_controller_with_prefixed_columns_a_table_and_json() {
+    let Some(fmus) = packaged_dir("compare") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let fmu_dir = fmus.to_str().unwrap();
+    let stdout = ok(
+        &run(
+            Path::new(BINARY),
+            &[
+                "compare",
+                "step",
+                "--controller",
+                "fisc:takagi-sugeno",
+                "--controller",
+                "fisc:sign",
+                "--controller",
+                "pid",
+                "--system-dir",
+                fmu_dir,
+                "--stop-time",
+                "5",
+                "--output-file",
+                "runs.csv",
+                "--plot",
+                "compare.png",
+                "--metrics",
+                "compare.json",
+            ],
+            dir.path(),
+        ),
+        "compare",
+    );
+    // One table: a header and a row per controller and axis.
+    let rows: Vec<&str> = stdout.lines().collect();
+    assert!(rows[0].starts_with("controller"), "{stdout}");
+    for (controller, axis) in [
+        ("fisc:takagi-sugeno", "psi"),
+        ("fisc:takagi-sugeno", "phi"),
+        ("fisc:sign", "psi"),
+        ("fisc:sign", "phi"),
+        ("pid", "psi"),
+        ("pid", "phi"),
+    ] {
+        assert!(
+            rows.iter().any(|r| {
+                let mut words = r.split_whitespace();
+                words.next() == Some(controller) && words.next() == Some(axis)
+            }),
+            "no row for {controller} {axis} in:\n{stdout}"
+        );
+    }
+    assert_eq!(rows.len(), 7, "{stdout}");
+
+    // One CSV: time, then each run's columns prefixed with its controller.
+    let csv = dir.path().join("runs.csv");
+    let names = header(&csv);
+    assert_eq!(names[0], "time");
+    for prefix in ["fisc:takagi-sugeno/", "fisc:sign/", "pid/"] {
+        assert!(
+            names.iter().any(|n| n == &format!("{prefix}plant.x[1]")),
+            "no {prefix}plant.x[1] in {names:?}"
+        );
+    }
+    assert!(names.iter().any(|n| n == "fisc:sign/controller.sigma_h"));
+    assert!(!names.iter().any(|n| n.starts_with("pid/controller.sigma")));
+    // The runs differ (the sign law chatters; the PID is another controller).
+    let ts = column(&csv, "fisc:takagi-sugeno/controller.u1");
+    let sign = column(&csv, "fisc:sign/controller.u1");
+    let pid = column(&csv, "pid/controller.u1");
+    assert_eq!(ts.len(), 5001);
+    assert_ne!(ts, sign);
+    assert_ne!(ts, pid);
+
+    let json = std::fs::read_to_string(dir.path().join("compare.json")).unwrap();
+    assert!(json.contains("\"scenario\": \"step\""), "{json}");
+    assert_eq!(json.matches("\"controller\"").count(), 3, "{json}");
+    assert!(json.contains("\"controller\": \"pid\""), "{json}");
+    let png = std::fs::read(dir.path().join("compare.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+}
+
+#[test]
+fn compare_refuses_unknown_controllers_variants_and_repeats_in_one_line() {
+    let Some(fmus) = packaged_dir("compare errors") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let fmu_dir = fmus.to_str().unwrap();
+    for (args, words) in [
+        (
+            vec!["--controller", "lqr"],
+            vec!["lqr", "ce150-lqr.ssp", "--system-dir"],
+        ),
+        (
+            vec!["--controller", "fisc:bang-bang"],
+            vec!["bang-bang", "takagi-sugeno, mamdani, sign"],
+        ),
+        (vec!["--controller", "pid:fast"], vec!["fast", "none"]),
+        (
+            vec!["--controller", "pid", "--controller", "pid"],
+            vec!["twice"],
+        ),
+        (
+            vec!["--controller", "../fisc"],
+            vec!["not a controller name"],
+        ),
+        (vec!["--controller", "fisc:"], vec!["NAME:VARIANT"]),
+        (
+            vec!["--controller", "pid", "--preset", "aggressive"],
+            vec!["aggressive", "paper, robust"],
+        ),
+    ] {
+        let mut all = vec!["compare", "step", "--system-dir", fmu_dir, "--quiet"];
+        all.extend(args.iter().copied());
+        let output = run(Path::new(BINARY), &all, dir.path());
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(1), "{all:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{all:?}: {stderr}");
+        assert!(stderr.starts_with("orchestrator: error: "), "{stderr}");
+        for word in words {
+            assert!(stderr.contains(word), "{all:?}: no '{word}' in {stderr}");
+        }
+        assert!(output.stdout.is_empty());
+    }
+}
+
+#[test]
+fn scenario_takes_a_controller_and_the_pid_replaces_the_fisc() {
+    let Some(fmus) = packaged_dir("scenario --controller pid") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let fmu_dir = fmus.to_str().unwrap();
+    let stdout = ok(
+        &run(
+            Path::new(BINARY),
+            &[
+                "scenario",
+                "step",
+                "--controller",
+                "pid",
+                "--system-dir",
+                fmu_dir,
+                "--output-file",
+                "pid.csv",
+                "--metrics",
+                "pid.json",
+            ],
+            dir.path(),
+        ),
+        "scenario --controller pid",
+    );
+    assert!(stdout.contains("psi") && stdout.contains("phi"), "{stdout}");
+    let csv = dir.path().join("pid.csv");
+    let psi = column(&csv, "plant.x[1]");
+    // The PID settles the step (docs/model.md section 10).
+    assert!(
+        (psi.last().unwrap() - 0.5).abs() < 0.01,
+        "psi ends at {:?}",
+        psi.last()
+    );
+    let json = std::fs::read_to_string(dir.path().join("pid.json")).unwrap();
+    assert!(json.contains("\"controller\": \"PID\""), "{json}");
+    // --switching is a FISC variant: the PID has none.
+    let output = run(
+        Path::new(BINARY),
+        &[
+            "scenario",
+            "step",
+            "--controller",
+            "pid",
+            "--switching",
+            "sign",
+            "--system-dir",
+            fmu_dir,
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert_eq!(output.status.code(), Some(1));
+}
+
+/// Item 4 of the issue: a binary copied into an empty folder with the packaged files runs
+/// `scenario step` (with and without `--system`) and `compare`, from that folder and from
+/// another one, and gives the same trajectory as the binary in the build tree.
+#[test]
+fn a_copied_binary_runs_next_to_the_packaged_files() {
+    let Some(fmus) = packaged_dir("copied binary") else {
+        return;
+    };
+    let install = tempfile::tempdir().unwrap();
+    let binary = install.path().join("orchestrator");
+    std::fs::copy(BINARY, &binary).unwrap();
+    for file in PACKAGED {
+        std::fs::copy(fmus.join(file), install.path().join(file)).unwrap();
+    }
+    let elsewhere = tempfile::tempdir().unwrap();
+    let quick = ["--stop-time", "2", "--quiet"];
+
+    // From the folder itself (the current folder), and from elsewhere (next to the executable).
+    for cwd in [install.path(), elsewhere.path()] {
+        let out = cwd.join("copied.csv");
+        let mut args = vec!["scenario", "step", "--output-file", out.to_str().unwrap()];
+        args.extend(quick);
+        ok(&run(&binary, &args, cwd), "copied scenario step");
+        let ssp = install.path().join("ce150-fisc.ssp");
+        let out_ssp = cwd.join("copied-ssp.csv");
+        let mut args = vec![
+            "scenario",
+            "step",
+            "--system",
+            ssp.to_str().unwrap(),
+            "--output-file",
+            out_ssp.to_str().unwrap(),
+        ];
+        args.extend(quick);
+        ok(&run(&binary, &args, cwd), "copied scenario step --system");
+        assert_eq!(
+            std::fs::read(&out).unwrap(),
+            std::fs::read(&out_ssp).unwrap()
+        );
+        let mut args = vec![
+            "compare",
+            "step",
+            "--controller",
+            "fisc",
+            "--controller",
+            "pid",
+        ];
+        args.extend(quick);
+        ok(&run(&binary, &args, cwd), "copied compare");
+    }
+
+    // The same trajectory as the build tree's binary on the build tree's files.
+    let reference = elsewhere.path().join("reference.csv");
+    let mut args = vec![
+        "scenario",
+        "step",
+        "--system-dir",
+        fmus.to_str().unwrap(),
+        "--output-file",
+        reference.to_str().unwrap(),
+    ];
+    args.extend(quick);
+    ok(
+        &run(Path::new(BINARY), &args, elsewhere.path()),
+        "build-tree scenario",
+    );
+    assert_eq!(
+        std::fs::read(&reference).unwrap(),
+        std::fs::read(elsewhere.path().join("copied.csv")).unwrap()
+    );
+
+    // Without the packaged files, the copied binary says what it looked for.
+    let empty = tempfile::tempdir().unwrap();
+    let lonely = empty.path().join("orchestrator");
+    std::fs::copy(BINARY, &lonely).unwrap();
+    let output = run(&lonely, &["scenario", "step", "--quiet"], empty.path());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("ce150-fisc.ssp"), "{stderr}");
+}
