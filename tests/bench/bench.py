@@ -9,7 +9,7 @@
 (c) the FMPy master of ``tests/closed_loop/fmpy_master.py`` (Python, ``FMU2Slave``, Gauss-Seidel,
     results in memory; loading and instantiation included);
 (d) ecos (``ecospy``: N native steps in one call, with its own CSV writer; loading included);
-(e) the monolithic Rust loop of ``orchestrator/examples/monolithic.rs``, which calls the model
+(e) the monolithic Rust loop of ``orchestrator/study/examples/monolithic.rs``, which calls the model
     code directly without FMI (the loop's own wall time, ``monolithic_seconds``), recording the
     same 33 columns as the orchestrator (the comparison) and only psi, phi, u1, u2;
 
@@ -187,7 +187,7 @@ def measure_monolithic(repeat: int, scratch: Path) -> tuple[dict[str, Measuremen
     names = (MONOLITHIC_LOOP, MONOLITHIC_ANGLES)
     if not MONOLITHIC.exists():
         missing = (f"not built ({MONOLITHIC.relative_to(REPO)} is missing: "
-                   "cargo build --release -p orchestrator --examples)")
+                   "cargo build --release -p ce150-study --examples)")
         return {name: Measurement(None, missing) for name in names}, ""
     out: dict[str, Measurement] = {}
     csv = scratch / "monolithic.csv"

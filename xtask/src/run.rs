@@ -99,7 +99,7 @@ pub fn test(options: &[String]) -> Result<(), String> {
 }
 
 /// `cargo xtask bench`: package the FMUs, build the release orchestrator and the monolithic
-/// baseline (`orchestrator/examples/monolithic.rs`), then time every contender
+/// baseline (`orchestrator/study/examples/monolithic.rs`), then time every contender
 /// (`tests/bench/bench.py`; `extra` is passed on, e.g. `--repeat 5`).
 pub fn bench(extra: &[String]) -> Result<(), String> {
     package::fmus()?;
@@ -109,8 +109,8 @@ pub fn bench(extra: &[String]) -> Result<(), String> {
         "-p",
         "orchestrator",
         "--bins",
-        "--examples",
     ])?;
+    cargo(&["build", "--release", "-p", "ce150-study", "--examples"])?;
     let venv = python::ensure_venv()?;
     let mut command = Command::new(venv.python());
     command.arg("tests/bench/bench.py").args(extra);

@@ -20,7 +20,7 @@
 //! several milliseconds of a run that takes tens of milliseconds.
 //!
 //! ```text
-//! cargo run --release -p orchestrator --example monolithic -- [--runs 5] [--record all|angles]
+//! cargo run --release -p ce150-study --example monolithic -- [--runs 5] [--record all|angles]
 //!     [--scenario step] [--preset paper] [--step-size 0.001] [--output-file X.csv]
 //! ```
 //!
