@@ -1,0 +1,4 @@
+//! The PID FMU's shared library (`binaries/<platform>/PID.so` in the `.fmu`): the FMI 2.0
+//! Co-Simulation exports over [`fmu_pid::PidFmu`]. Nothing else belongs here.
+
+fmi_export::export_fmi2!(fmu_pid::PidFmu);

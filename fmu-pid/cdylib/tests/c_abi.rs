@@ -1,0 +1,64 @@
+//! The PID shared library through the C ABI (loaded with libloading by the importer): the
+//! state machine, every misuse, instances on threads, FMU state in and across processes.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use fmi_export::Model;
+use fmu_conformance::{Spec, Subject};
+use fmu_pid::PidFmu;
+
+/// x[1] held off its reference makes the integral, and so u1, move every step.
+const SPEC: Spec = Spec {
+    input: "x[1]",
+    input_value: 0.1,
+    output: "u1",
+    calculated_output: "u1_raw",
+    fixed_parameter: "Ti_psi",
+    invalid_value: 0.0,
+};
+
+fn subject() -> Subject {
+    let xml = fmi_export::describe::model_description::<PidFmu>()
+        .unwrap()
+        .to_xml();
+    Subject::from_cargo_build("pid_fmu", &xml).unwrap()
+}
+
+fmu_conformance::c_abi_tests!(subject(), SPEC);
+
+/// Two controllers with different gains, on two threads at once, each give what the model gives
+/// in process with its parameters, bit for bit.
+#[test]
+fn instances_on_two_threads_are_independent_and_correct() {
+    let (h, n) = (0.001, 2000);
+    let sets = vec![
+        vec![("Kp_psi", 0.15), ("Ti_psi", 0.9)],
+        vec![("Kp_psi", 0.4), ("Ti_psi", 0.3)],
+    ];
+    let subject = subject();
+    let runs = fmu_conformance::run_on_threads(&subject, &SPEC, &sets, h, n).unwrap();
+    assert_ne!(
+        runs[0], runs[1],
+        "different parameters must give different trajectories"
+    );
+    for (set, run) in sets.iter().zip(&runs) {
+        let mut model = PidFmu::new();
+        for (name, value) in set {
+            model.set_by_name(name, *value).unwrap();
+        }
+        model.validate().unwrap();
+        model.initialize(0.0).unwrap();
+        let mut expected = Vec::new();
+        for k in 0..n {
+            model.set_by_name(SPEC.input, SPEC.input_value).unwrap();
+            model.compute_outputs();
+            model.do_step(k as f64 * h, h).unwrap();
+            model.compute_outputs();
+            expected.push(model.outputs().psi.limited);
+        }
+        let same = run
+            .iter()
+            .zip(&expected)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "{set:?}: the FMU differs from the model");
+    }
+}
