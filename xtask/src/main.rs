@@ -1,14 +1,15 @@
 //! Build tooling, run as `cargo xtask <command>` (alias in .cargo/config.toml).
 //!
-//! - `fmus`: build the FMU libraries in release mode and package `target/fmu/CE150.fmu` and
-//!   `target/fmu/FISC.fmu` (modelDescription.xml and documentation generated from the models'
-//!   Rust declarations).
+//! - `fmus`: build the FMU libraries in release mode and package `target/fmu/CE150.fmu`,
+//!   `target/fmu/FISC.fmu` and `target/fmu/PID.fmu` (modelDescription.xml and documentation
+//!   generated from the models' Rust declarations), and the bundled system
+//!   `target/fmu/ce150-fisc.ssp`.
 //! - `demo`: the README's main job: `fmus`, then the `step` scenario with the paper preset,
 //!   writing CSV, plot and metrics under `out/`.
 //! - `test`: the README's test command: formatting, clippy, every Rust test, then the
 //!   cross-tool tests under `tests/` in a Python venv it creates (pinned FMPy and friends).
 //! - `bench`: the benchmark of issue 4 (orchestrator vs FMPy master vs ecos vs monolithic loop).
-//! - `describe FMU_NAME`: print a generated modelDescription.xml (CE150 or FISC).
+//! - `describe FMU_NAME`: print a generated modelDescription.xml (CE150, FISC or PID).
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 mod package;
@@ -26,8 +27,9 @@ fn main() -> ExitCode {
         Some("bench") => run::bench(&args[1..]),
         Some("describe") => package::describe(args.get(1).map(String::as_str)),
         _ => Err(format!(
-            "usage: cargo xtask <fmus | demo | test [--skip-python] | bench | describe CE150|FISC>\n\
+            "usage: cargo xtask <fmus | demo | test [--skip-python] | bench | describe {}>\n\
              got: {}",
+            package::identifiers().join("|"),
             args.join(" ")
         )),
     };

@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 
 use fmi_export::Model;
 use fmu_controller::FiscFmu;
+use fmu_pid::PidFmu;
 use fmu_plant::Ce150Fmu;
 
 use crate::run::{cargo, workspace_root};
@@ -47,7 +48,7 @@ fn xml_of<M: Model>() -> Result<String, String> {
     Ok(md.to_xml())
 }
 
-const FMUS: [FmuSpec; 2] = [
+const FMUS: [FmuSpec; 3] = [
     FmuSpec {
         identifier: "CE150",
         package: "ce150-fmu",
@@ -64,7 +65,18 @@ const FMUS: [FmuSpec; 2] = [
         model_description: xml_of::<FiscFmu>,
         documentation: fmi_export::describe::documentation_html::<FiscFmu>,
     },
+    FmuSpec {
+        identifier: "PID",
+        package: "pid-fmu",
+        library: "pid_fmu",
+        resources_dir: Some("fmu-pid/resources"),
+        model_description: xml_of::<PidFmu>,
+        documentation: fmi_export::describe::documentation_html::<PidFmu>,
+    },
 ];
+
+/// The FMUs the bundled system `systems/ce150-fisc.ssd` uses, packed into `ce150-fisc.ssp`.
+const BUNDLED_SYSTEM_FMUS: [&str; 2] = ["CE150", "FISC"];
 
 /// The FMI platform folder and shared-library extension of the target we build for.
 fn platform() -> Result<(&'static str, &'static str), String> {
@@ -85,14 +97,19 @@ fn library_file_name(library: &str, ext: &str) -> String {
     }
 }
 
-/// `cargo xtask describe CE150|FISC`.
+/// `cargo xtask describe CE150|FISC|PID`.
 pub fn describe(identifier: Option<&str>) -> Result<(), String> {
     let spec = FMUS
         .iter()
         .find(|s| Some(s.identifier) == identifier)
-        .ok_or_else(|| "describe takes CE150 or FISC".to_string())?;
+        .ok_or_else(|| format!("describe takes one of {}", identifiers().join(", ")))?;
     print!("{}", (spec.model_description)()?);
     Ok(())
+}
+
+/// The identifiers of our FMUs, in packaging order.
+pub fn identifiers() -> Vec<&'static str> {
+    FMUS.iter().map(|spec| spec.identifier).collect()
 }
 
 /// `cargo xtask fmus`: builds and packages every FMU; returns the archive paths.
@@ -141,17 +158,18 @@ pub fn fmus() -> Result<Vec<PathBuf>, String> {
 }
 
 /// `target/fmu/ce150-fisc.ssp`: the bundled system as an SSP archive, its `.ssd` as
-/// `SystemStructure.ssd` and the FMUs under `resources/` (where the `.ssd`'s `source`s point).
+/// `SystemStructure.ssd` and the FMUs it uses under `resources/` (where the `.ssd`'s `source`s
+/// point).
 fn write_ssp(root: &Path, out_dir: &Path) -> Result<PathBuf, String> {
     let ssd = root.join("systems").join("ce150-fisc.ssd");
     let mut entries = vec![(
         "SystemStructure.ssd".to_string(),
         fs::read(&ssd).map_err(|e| format!("reading {}: {e}", ssd.display()))?,
     )];
-    for spec in &FMUS {
-        let fmu = out_dir.join(format!("{}.fmu", spec.identifier));
+    for identifier in BUNDLED_SYSTEM_FMUS {
+        let fmu = out_dir.join(format!("{identifier}.fmu"));
         let bytes = fs::read(&fmu).map_err(|e| format!("reading {}: {e}", fmu.display()))?;
-        entries.push((format!("resources/{}.fmu", spec.identifier), bytes));
+        entries.push((format!("resources/{identifier}.fmu"), bytes));
     }
     let path = out_dir.join("ce150-fisc.ssp");
     write_zip(&path, &entries)?;
@@ -225,6 +243,25 @@ mod tests {
             let xml = (spec.model_description)().unwrap();
             let md = model_description::ModelDescription::from_xml(&xml).unwrap();
             assert_eq!(md.co_simulation.unwrap().model_identifier, spec.identifier);
+        }
+        assert_eq!(identifiers(), ["CE150", "FISC", "PID"]);
+    }
+
+    /// The bundled system's `.ssd` names exactly the FMUs packed into its `.ssp`.
+    #[test]
+    fn the_bundled_ssp_holds_the_fmus_its_ssd_names() {
+        let ssd = fs::read_to_string(workspace_root().join("systems/ce150-fisc.ssd")).unwrap();
+        let mut sources: Vec<&str> = ssd
+            .split("source=\"resources/")
+            .skip(1)
+            .filter_map(|rest| rest.split(".fmu\"").next())
+            .collect();
+        sources.sort_unstable();
+        let mut bundled = BUNDLED_SYSTEM_FMUS.to_vec();
+        bundled.sort_unstable();
+        assert_eq!(sources, bundled);
+        for identifier in BUNDLED_SYSTEM_FMUS {
+            assert!(identifiers().contains(&identifier), "{identifier}");
         }
     }
 }
