@@ -38,6 +38,11 @@ def fisc_fmu() -> str:
 
 
 @pytest.fixture(scope="session")
+def pid_fmu() -> str:
+    return _fmu("PID")
+
+
+@pytest.fixture(scope="session")
 def orchestrator_bin() -> Path:
     """The orchestrator command-line tool of the release build."""
     path = REPO / "target" / "release" / "orchestrator"

@@ -9,7 +9,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-FMUS = ["ce150_fmu", "fisc_fmu"]
+FMUS = ["ce150_fmu", "fisc_fmu", "pid_fmu"]
 
 
 @pytest.mark.parametrize("fixture", FMUS)
@@ -19,7 +19,8 @@ def test_fmpy_validate_reports_no_problems(fixture, request):
     assert problems == [], "\n".join(problems)
 
 
-@pytest.mark.parametrize("fixture, identifier", [("ce150_fmu", "CE150"), ("fisc_fmu", "FISC")])
+@pytest.mark.parametrize("fixture, identifier",
+                         [("ce150_fmu", "CE150"), ("fisc_fmu", "FISC"), ("pid_fmu", "PID")])
 def test_archive_layout_and_documentation(fixture, identifier, request):
     path = request.getfixturevalue(fixture)
     with zipfile.ZipFile(path) as archive:
@@ -56,6 +57,26 @@ def test_controller_ships_its_presets_and_enumeration(fisc_fmu):
     depends = {d.name for d in u1.dependencies}
     assert {"x[1]", "x[2]", "x[3]", "x[4]", "psi_ref"} <= depends
     assert not depends & {"x[5]", "phi_ref"}
+
+
+def test_pid_ships_its_presets_and_declares_its_feedthrough(pid_fmu, fisc_fmu):
+    with zipfile.ZipFile(pid_fmu) as archive:
+        names = set(archive.namelist())
+        robust = archive.read("resources/robust.ssv").decode("utf-8")
+    assert {"resources/paper.ssv", "resources/robust.ssv"} <= names
+    assert 'name="u2_min"' in robust and 'value="-0.4455"' in robust
+    md = read_model_description(pid_fmu)
+    fisc = read_model_description(fisc_fmu)
+    # The FISC's variable contract: its inputs, and its main outputs u1, u2.
+    inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+    assert inputs == [v.name for v in fisc.modelVariables if v.causality == "input"]
+    outputs = {v.variable.name: {d.name for d in v.dependencies} for v in md.outputs}
+    assert outputs["u1"] == {"x[1]", "x[2]", "psi_ref"}
+    assert outputs["u2"] == {"x[5]", "x[6]", "phi_ref"}
+    assert outputs["int_e_psi"] == set() and outputs["int_e_phi"] == set()
+    fixed = {v.name for v in md.modelVariables if v.causality == "parameter"
+             and v.variability == "fixed"}
+    assert fixed == {"Kp_psi", "Ti_psi", "Td_psi", "Kp_phi", "Ti_phi", "Td_phi"}
 
 
 def test_plant_outputs_have_no_feedthrough(ce150_fmu):

@@ -2,6 +2,9 @@
 
 - :mod:`closed_loop.numpy_reference`: an independent NumPy/Python implementation of the design
   note's whole scheme (plant, identifier, FISC, co-simulation order, scenarios, presets).
+- :mod:`closed_loop.pid_reference`: the same for the paper's comparison controller, the
+  decentralized Ziegler-Nichols PID (its tuning computed again, by another method), on the
+  reference's plant.
 - :mod:`closed_loop.fmpy_master`: a co-simulation master over our two FMUs written with FMPy's
   ``FMU2Slave`` API (Gauss-Seidel as in design note section 6, and ecos's Jacobi exchange).
 - :mod:`closed_loop.ecos_master`: the same loop in ecos (``ecospy``), from its Python API or
