@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 
 use fmi_export::Model;
 use fmu_controller::FiscFmu;
+use fmu_pid::PidFmu;
 use fmu_plant::Ce150Fmu;
 
 use crate::run::{cargo, workspace_root};
@@ -47,7 +48,7 @@ fn xml_of<M: Model>() -> Result<String, String> {
     Ok(md.to_xml())
 }
 
-const FMUS: [FmuSpec; 2] = [
+const FMUS: [FmuSpec; 3] = [
     FmuSpec {
         identifier: "CE150",
         package: "ce150-fmu",
@@ -63,6 +64,14 @@ const FMUS: [FmuSpec; 2] = [
         resources_dir: Some("fmu-controller/resources"),
         model_description: xml_of::<FiscFmu>,
         documentation: fmi_export::describe::documentation_html::<FiscFmu>,
+    },
+    FmuSpec {
+        identifier: "PID",
+        package: "pid-fmu",
+        library: "pid_fmu",
+        resources_dir: Some("fmu-pid/resources"),
+        model_description: xml_of::<PidFmu>,
+        documentation: fmi_export::describe::documentation_html::<PidFmu>,
     },
 ];
 
@@ -85,14 +94,19 @@ fn library_file_name(library: &str, ext: &str) -> String {
     }
 }
 
-/// `cargo xtask describe CE150|FISC`.
+/// `cargo xtask describe CE150|FISC|PID`.
 pub fn describe(identifier: Option<&str>) -> Result<(), String> {
     let spec = FMUS
         .iter()
         .find(|s| Some(s.identifier) == identifier)
-        .ok_or_else(|| "describe takes CE150 or FISC".to_string())?;
+        .ok_or_else(|| format!("describe takes one of {}", identifiers().join(", ")))?;
     print!("{}", (spec.model_description)()?);
     Ok(())
+}
+
+/// The identifiers of our FMUs, in packaging order.
+pub fn identifiers() -> Vec<&'static str> {
+    FMUS.iter().map(|spec| spec.identifier).collect()
 }
 
 /// `cargo xtask fmus`: builds and packages every FMU; returns the archive paths.
@@ -268,6 +282,29 @@ mod tests {
             let xml = (spec.model_description)().unwrap();
             let md = model_description::ModelDescription::from_xml(&xml).unwrap();
             assert_eq!(md.co_simulation.unwrap().model_identifier, spec.identifier);
+        }
+        assert_eq!(identifiers(), ["CE150", "FISC", "PID"]);
+    }
+
+    /// Every study system is packed, and every FMU its components name is one we package.
+    #[test]
+    fn every_study_system_names_only_packaged_fmus() {
+        let systems = study_systems(&workspace_root()).unwrap();
+        let names: Vec<String> = systems
+            .iter()
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, ["ce150-fisc.ssd", "ce150-pid.ssd"]);
+        for ssd in &systems {
+            let description = ssp_system::read_ssd(ssd).unwrap();
+            for component in &description.components {
+                let source = component.source.as_deref().unwrap();
+                let identifier = source
+                    .strip_prefix("resources/")
+                    .and_then(|s| s.strip_suffix(".fmu"))
+                    .unwrap();
+                assert!(identifiers().contains(&identifier), "{source}");
+            }
         }
     }
 }
