@@ -103,13 +103,7 @@ pub fn test(options: &[String]) -> Result<(), String> {
 /// (`tests/bench/bench.py`; `extra` is passed on, e.g. `--repeat 5`).
 pub fn bench(extra: &[String]) -> Result<(), String> {
     package::fmus()?;
-    cargo(&[
-        "build",
-        "--release",
-        "-p",
-        "orchestrator",
-        "--bins",
-    ])?;
+    cargo(&["build", "--release", "-p", "orchestrator", "--bins"])?;
     cargo(&["build", "--release", "-p", "ce150-study", "--examples"])?;
     let venv = python::ensure_venv()?;
     let mut command = Command::new(venv.python());

@@ -146,14 +146,14 @@ pub fn write_overlay_png(path: &Path, title: &str, runs: &[OverlayRun<'_>]) -> R
             let Some(area) = areas.get(2 * i + j) else {
                 continue;
             };
-            // (legend, values, dashed)
-            let mut series: Vec<(String, &[f64], bool)> = Vec::new();
+            // (legend, values, the run's index for its colour; None for the dashed reference)
+            let mut series: Vec<(String, &[f64], Option<usize>)> = Vec::new();
             if *what == "output" {
                 if let Some(values) = (first.columns)(&axis.reference) {
-                    series.push((format!("{} reference", axis.name), values, true));
+                    series.push((format!("{} reference", axis.name), values, None));
                 }
             }
-            for run in runs {
+            for (r, run) in runs.iter().enumerate() {
                 let Some(own) = run.axes.iter().find(|a| a.name == axis.name) else {
                     continue;
                 };
@@ -163,7 +163,7 @@ pub fn write_overlay_png(path: &Path, title: &str, runs: &[OverlayRun<'_>]) -> R
                     &own.control
                 };
                 if let Some(values) = (run.columns)(column) {
-                    series.push((run.label.to_string(), values, false));
+                    series.push((run.label.to_string(), values, Some(r)));
                 }
             }
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -195,12 +195,8 @@ pub fn write_overlay_png(path: &Path, title: &str, runs: &[OverlayRun<'_>]) -> R
                 .label_style(("sans-serif", 14))
                 .draw()
                 .map_err(|e| err(&e))?;
-            for (k, (legend, values, dashed)) in series.iter().enumerate() {
-                let color = if *dashed {
-                    BLACK.to_rgba()
-                } else {
-                    Palette99::pick(k).to_rgba()
-                };
+            for (legend, values, run) in &series {
+                let color = run.map_or(BLACK.to_rgba(), |r| Palette99::pick(r).to_rgba());
                 let points: Vec<(f64, f64)> = time
                     .iter()
                     .zip(values.iter())
@@ -208,7 +204,7 @@ pub fn write_overlay_png(path: &Path, title: &str, runs: &[OverlayRun<'_>]) -> R
                     .map(|(t, v)| (*t, *v))
                     .collect();
                 let style = color.stroke_width(2);
-                let drawn = if *dashed {
+                let drawn = if run.is_none() {
                     chart
                         .draw_series(DashedLineSeries::new(points, 8, 6, style))
                         .map_err(|e| err(&e))?
