@@ -45,6 +45,7 @@ class ScenarioRun:
     metrics: dict
     csv_path: Path
     plot_path: Path | None
+    returncode: int
 
     @property
     def time(self) -> np.ndarray:
@@ -89,11 +90,14 @@ def scenario_run(orchestrator_bin, repo_root, tmp_path_factory):
             plot_path = out_dir / f"{stem}.png"
             command += ["--plot", str(plot_path)]
         done = subprocess.run(command, cwd=repo_root, capture_output=True, text=True, timeout=120)
-        assert done.returncode == 0, f"{' '.join(command)}: exit {done.returncode}\n{done.stderr}"
+        # Exit code 3: the run diverged, its results are written (README, "Metrics").
+        assert done.returncode in (0, 3), \
+            f"{' '.join(command)}: exit {done.returncode}\n{done.stderr}"
         assert done.stdout == "", f"--quiet printed: {done.stdout!r}"
         header, columns = read_results(csv_path)
         metrics = json.loads(metrics_path.read_text())
-        cache[key] = ScenarioRun(columns, header, metrics, csv_path, plot_path)
+        assert metrics["diverged"] == (done.returncode == 3), done.stderr
+        cache[key] = ScenarioRun(columns, header, metrics, csv_path, plot_path, done.returncode)
         return cache[key]
 
     return run
@@ -235,6 +239,7 @@ def half_period_ends(time: np.ndarray) -> np.ndarray:
 
 def test_robust_preset_survives_track_square(scenario_run):
     run = scenario_run("track-square", "robust")
+    assert run.returncode == 0 and run.metrics["diverged"] is False
     phi = run.columns["plant.x[5]"]
     print(f"track-square/robust: max |phi| = {np.max(np.abs(phi)):.3f} rad")
     assert np.max(np.abs(phi)) < 1.0
@@ -255,6 +260,9 @@ def test_paper_preset_runs_away_on_track_square(scenario_run):
     worst = float(np.max(np.abs(phi)))
     print(f"track-square/paper: max |phi| = {worst:.3f} rad, phi(50 s) = {phi[-1]:.3f} rad")
     assert worst > 5.0  # far beyond the +-0.5 rad the reference asks for
+    # The orchestrator says so: exit code 3 and the flag in the metrics.
+    assert run.returncode == 3
+    assert run.metrics["axes"]["phi"]["diverged"] is True
     # It tracked until the first negative phi step at 10 s; the run-away comes after.
     first = run.time < 10.0
     assert np.max(np.abs(phi[first])) < 1.0

@@ -346,3 +346,224 @@ fn a_copied_binary_runs_next_to_the_packaged_files() {
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("ce150-fisc.ssp"), "{stderr}");
 }
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The paper preset runs away on track-square: the command writes its results, prints one
+/// warning line and exits with 3; the robust preset exits 0. The JSON says which.
+#[test]
+fn a_diverged_run_writes_its_results_warns_once_and_exits_with_3() {
+    let Some(fmus) = packaged_dir("diverged run") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let fmu_dir = fmus.to_str().unwrap();
+    for (preset, code) in [("paper", Some(3)), ("robust", Some(0))] {
+        let output = run(
+            Path::new(BINARY),
+            &[
+                "scenario",
+                "track-square",
+                "--preset",
+                preset,
+                "--system-dir",
+                fmu_dir,
+                "--output-file",
+                &format!("{preset}.csv"),
+                "--metrics",
+                &format!("{preset}.json"),
+                "--quiet",
+            ],
+            dir.path(),
+        );
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), code, "{preset}: {stderr}");
+        let metrics = json(&dir.path().join(format!("{preset}.json")));
+        assert_eq!(
+            column(&dir.path().join(format!("{preset}.csv")), "time").len(),
+            50_001
+        );
+        if preset == "paper" {
+            assert_eq!(stderr.lines().count(), 1, "{stderr}");
+            assert!(
+                stderr.contains("diverged") && stderr.contains("exit code 3"),
+                "{stderr}"
+            );
+            assert_eq!(metrics["diverged"], true);
+            assert_eq!(metrics["axes"]["phi"]["diverged"], true);
+            assert!(
+                metrics["axes"]["phi"]["divergence"]
+                    .as_str()
+                    .unwrap()
+                    .contains("|e|")
+            );
+        } else {
+            assert!(stderr.is_empty(), "{stderr}");
+            assert_eq!(metrics["diverged"], false);
+        }
+        // The square wave's tracking metrics: one segment per 10 s half period after 10 s.
+        let tracking = &metrics["axes"]["psi"]["tracking"];
+        assert_eq!(tracking["from_s"], 10.0);
+        assert_eq!(tracking["segments"].as_array().unwrap().len(), 4);
+        assert!(tracking["rms_error_rad"].is_number() || preset == "paper");
+        assert!(metrics["axes"]["psi"]["overshoot_percent"].is_null());
+    }
+    // compare exits with 3 too when one of its runs diverged.
+    let output = run(
+        Path::new(BINARY),
+        &[
+            "compare",
+            "track-square",
+            "--system-dir",
+            fmu_dir,
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert_eq!(output.status.code(), Some(3));
+}
+
+/// The metric names of each kind of scenario (the contract of the README's "Metrics").
+#[test]
+fn metrics_by_scenario_follow_the_contract() {
+    let Some(fmus) = packaged_dir("metrics contract") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let fmu_dir = fmus.to_str().unwrap();
+    let metrics = |scenario: &str| {
+        let file = format!("{scenario}.json");
+        ok(
+            &run(
+                Path::new(BINARY),
+                &[
+                    "scenario",
+                    scenario,
+                    "--system-dir",
+                    fmu_dir,
+                    "--metrics",
+                    &file,
+                    "--quiet",
+                ],
+                dir.path(),
+            ),
+            scenario,
+        );
+        json(&dir.path().join(file))
+    };
+    let step = metrics("step");
+    for axis in ["psi", "phi"] {
+        let m = &step["axes"][axis];
+        for key in [
+            "overshoot_percent",
+            "rise_time_s",
+            "settling_time_s",
+            "steady_state_error_rad",
+            "iae_rad_s",
+            "control_tv_per_s",
+            "at_limit_fraction",
+        ] {
+            assert!(m[key].is_number(), "step {axis}.{key}: {m}");
+        }
+        assert_eq!(m["diverged"], false);
+        assert!(m["disturbance"].is_null() && m["tracking"].is_null());
+    }
+    let disturbance = metrics("disturbance-step");
+    for axis in ["psi", "phi"] {
+        let d = &disturbance["axes"][axis]["disturbance"];
+        let deviation = d["max_deviation"].as_f64().unwrap();
+        let recovery = d["recovery_time"].as_f64().unwrap();
+        // The pulse shows, and the loop is back within 2 % (0.01 rad) before t = 40 s.
+        assert!(deviation > 0.01 && deviation < 0.5, "{axis}: {d}");
+        assert!(recovery > 0.0 && recovery < 20.0, "{axis}: {d}");
+        assert!(disturbance["axes"][axis]["overshoot_percent"].is_null());
+    }
+    let sine = metrics("track-sine");
+    let t = &sine["axes"]["phi"]["tracking"];
+    assert!(t["rms_error_rad"].as_f64().unwrap() <= t["max_abs_error_rad"].as_f64().unwrap());
+    assert!(t["segments"].as_array().unwrap().is_empty());
+}
+
+/// `--plot x.svg` writes an SVG document; `.png` a PNG.
+#[test]
+fn figures_are_png_or_svg_by_extension() {
+    let Some(fmus) = packaged_dir("svg figure") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let fmu_dir = fmus.to_str().unwrap();
+    ok(
+        &run(
+            Path::new(BINARY),
+            &[
+                "scenario",
+                "disturbance-sine",
+                "--system-dir",
+                fmu_dir,
+                "--stop-time",
+                "25",
+                "--plot",
+                "run.svg",
+                "--quiet",
+            ],
+            dir.path(),
+        ),
+        "svg plot",
+    );
+    let svg = std::fs::read_to_string(dir.path().join("run.svg")).unwrap();
+    assert!(svg.starts_with("<svg"), "{}", &svg[..80.min(svg.len())]);
+    // The disturbance panel shows when a disturbance acts, the estimates with their Jacobian.
+    assert!(svg.contains("(g) disturbances d(t)"));
+    assert!(svg.contains("a_v25") && svg.contains("Jacobian"));
+}
+
+/// `report`: the whole study into one self-contained page, exit code 3 (the paper preset's
+/// square-wave run diverges) after writing it.
+#[test]
+fn report_writes_one_self_contained_page() {
+    let Some(fmus) = packaged_dir("report") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let fmu_dir = fmus.to_str().unwrap();
+    let output = run(
+        Path::new(BINARY),
+        &[
+            "report",
+            "--system-dir",
+            fmu_dir,
+            "--output-dir",
+            "out",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("track-square fisc:takagi-sugeno paper diverged"),
+        "{stderr}"
+    );
+    let html = std::fs::read_to_string(dir.path().join("out/index.html")).unwrap();
+    assert!(html.contains("id=\"claims-table\""));
+    // 5 scenarios x (3 laws + the PID) x 2 presets = 40 runs, each with its figure, and one
+    // overlay per scenario and preset.
+    assert_eq!(html.matches("<details>").count(), 40);
+    assert_eq!(html.matches("data:image/png;base64,").count(), 50);
+    // Nothing from the network.
+    for pattern in [
+        "src=\"http",
+        "href=\"http",
+        "<script",
+        "<link",
+        "@import",
+        "url(",
+    ] {
+        assert!(!html.contains(pattern), "{pattern}");
+    }
+    let metrics = json(&dir.path().join("out/metrics.json"));
+    assert_eq!(metrics["runs"].as_array().unwrap().len(), 40);
+    assert_eq!(metrics["diverged"], true);
+}

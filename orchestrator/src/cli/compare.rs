@@ -10,12 +10,12 @@ use ce150_study::run::{self, ControllerChoice, StudyRun};
 use super::report::{ensure_parent, title};
 use super::scenario::{find_scenario, request};
 use super::system_run::Console;
-use super::{CliError, CliResult, CompareArgs};
+use super::{CliError, CliResult, CompareArgs, Outcome};
 
 /// The default comparison: the FISC with its default law against the PID.
 const DEFAULT_CONTROLLERS: [&str; 2] = ["fisc", "pid"];
 
-pub fn compare(args: &CompareArgs, quiet: bool) -> CliResult {
+pub fn compare(args: &CompareArgs, quiet: bool) -> CliResult<Outcome> {
     let scenario = find_scenario(&args.name)?;
     let a = &args.system_args;
     let texts: Vec<String> = if args.controllers.is_empty() {
@@ -65,9 +65,10 @@ pub fn compare(args: &CompareArgs, quiet: bool) -> CliResult {
                 label,
                 axes: &run.layout.axes,
                 columns: Box::new(|name| run.run.results.column(name)),
+                start_values: Box::new(|name| run.start_value(name)),
             })
             .collect();
-        plot::write_overlay_png(path, &title(&settings), &overlay)?;
+        plot::write_overlay(path, &title(&settings), &overlay)?;
     }
     let rows: Vec<(&str, &[metrics::AxisMetrics])> = labels
         .iter()
@@ -92,5 +93,12 @@ pub fn compare(args: &CompareArgs, quiet: bool) -> CliResult {
         )
         .map_err(|e| CliError(format!("writing {}: {e}", path.display())))?;
     }
-    Ok(())
+    let mut outcome = Outcome::Success;
+    for (label, run) in labels.iter().zip(&runs) {
+        if let Some(why) = metrics::divergence(&run.metrics) {
+            super::warn_diverged(&format!("{label} on {}", scenario.name), &why);
+            outcome = Outcome::Diverged;
+        }
+    }
+    Ok(outcome)
 }

@@ -4,6 +4,7 @@
 //! - `run SYSTEM.ssd|SYSTEM.ssp`: a system of FMUs;
 //! - `scenario NAME`: a built-in CE150 experiment flown by one controller (the FISC by default);
 //! - `compare NAME`: the same experiment flown by several controllers, overlaid;
+//! - `report`: the whole study as one self-contained HTML page;
 //! - `info FMU`: what `fmpy info` shows.
 //!
 //! `main.rs` parses and calls [`execute`]; every failure comes back as one [`CliError`] line.
@@ -13,6 +14,7 @@ mod info;
 pub mod logger;
 mod progress;
 mod report;
+mod report_command;
 mod run;
 mod scenario;
 mod simulate;
@@ -42,6 +44,19 @@ impl<E: std::fmt::Display> From<E> for CliError {
 
 pub type CliResult<T = ()> = Result<T, CliError>;
 
+/// How a command that ran ended (an error is a [`CliError`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    Success,
+    /// A study run diverged (non-finite values, or |e| beyond the bound of
+    /// `ce150_study::metrics::DIVERGENCE_BOUND`); its results were written. Exit code
+    /// [`DIVERGED_EXIT_CODE`].
+    Diverged,
+}
+
+/// The exit code of a command whose study run diverged (1 is an error, 2 a usage error).
+pub const DIVERGED_EXIT_CODE: u8 = 3;
+
 #[derive(Parser, Debug)]
 #[command(
     name = "orchestrator",
@@ -69,6 +84,8 @@ pub enum Command {
     Scenario(ScenarioArgs),
     /// Fly one CE150 experiment with several controllers and compare them.
     Compare(CompareArgs),
+    /// Run the whole study (every scenario, law, preset and the PID) into one HTML report.
+    Report(ReportArgs),
     /// Show what an FMU declares (like `fmpy info`).
     Info {
         /// The .fmu file.
@@ -222,16 +239,39 @@ pub struct CompareArgs {
     pub system_args: SystemArgs,
 }
 
+#[derive(clap::Args, Debug)]
+pub struct ReportArgs {
+    /// Where `index.html` (and the figures as PNG files) are written.
+    #[arg(long, default_value = "report")]
+    pub output_dir: PathBuf,
+    /// Worker threads (default: the available parallelism).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    #[command(flatten)]
+    pub study: StudyArgs,
+}
+
 /// Runs a parsed command line.
-pub fn execute(cli: Cli) -> CliResult {
+pub fn execute(cli: Cli) -> CliResult<Outcome> {
     let quiet = cli.quiet;
+    let done = |result: CliResult| result.map(|()| Outcome::Success);
     match cli.command {
-        Command::Simulate(args) => simulate::simulate(&args, quiet),
-        Command::Run(args) => run::run_command(&args, quiet),
+        Command::Simulate(args) => done(simulate::simulate(&args, quiet)),
+        Command::Run(args) => done(run::run_command(&args, quiet)),
         Command::Scenario(args) => scenario::scenario(&args, quiet),
         Command::Compare(args) => compare::compare(&args, quiet),
-        Command::Info { fmu } => info::info(&fmu),
+        Command::Report(args) => report_command::report(&args, quiet),
+        Command::Info { fmu } => done(info::info(&fmu)),
     }
+}
+
+/// The one-line warning of a diverged run (on stderr, also with `--quiet`: it explains the
+/// exit code).
+fn warn_diverged(what: &str, why: &str) {
+    eprintln!(
+        "orchestrator: warning: {what} diverged ({why}); results written, exit code \
+         {DIVERGED_EXIT_CODE}"
+    );
 }
 
 /// Writes `text` to stdout; a closed pipe (`orchestrator info X | head`) is not an error.

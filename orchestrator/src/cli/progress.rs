@@ -36,6 +36,20 @@ impl ProgressBar {
         self.drawn = true;
     }
 
+    /// For work counted in steps (`orchestrator report`): `done` of `total`.
+    pub fn update_steps(&mut self, done: usize, total: usize) {
+        if !self.enabled || self.started.elapsed() < SHOW_AFTER {
+            return;
+        }
+        let fraction = done as f64 / total.max(1) as f64;
+        let filled = (fraction.clamp(0.0, 1.0) * WIDTH as f64).round() as usize;
+        let bar = format!("{}{}", "#".repeat(filled), "-".repeat(WIDTH - filled));
+        let mut err = std::io::stderr();
+        let _ = write!(err, "\r[{bar}] {done}/{total}");
+        let _ = err.flush();
+        self.drawn = true;
+    }
+
     pub fn finish(&mut self) {
         if self.drawn {
             let _ = writeln!(std::io::stderr());

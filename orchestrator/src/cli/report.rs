@@ -47,23 +47,45 @@ pub fn title(settings: &[(&str, String)]) -> String {
         .join(", ")
 }
 
+/// What the study knows about a run besides its results.
+#[derive(Clone, Copy)]
+pub struct StudyData<'a> {
+    pub layout: &'a StudyLayout,
+    pub axes: &'a [AxisMetrics],
+    /// The start values of the variables the layout names (the control limits).
+    pub start_values: &'a [(String, f64)],
+}
+
 /// `--plot` and `--metrics` of one run of a system with the study annotation, and the metrics
 /// table on stdout unless quiet (or, with `print_table` false, never).
 pub fn write_study(
     run: &SystemRun,
-    layout: &StudyLayout,
-    axes: &[AxisMetrics],
+    study: StudyData<'_>,
     scenario_name: &str,
     args: &SystemArgs,
     quiet: bool,
     print_table: bool,
     settings: &[(&str, String)],
 ) -> CliResult {
+    let StudyData {
+        layout,
+        axes,
+        start_values,
+    } = study;
     if let Some(path) = &args.plot {
         ensure_parent(path)?;
-        plot::write_png(path, &title(settings), &layout.panels, &|name| {
-            run.results.column(name)
-        })?;
+        plot::write_figure(
+            path,
+            &title(settings),
+            &layout.panels,
+            &|name| run.results.column(name),
+            &|name| {
+                start_values
+                    .iter()
+                    .find(|(n, _)| n == name)
+                    .map(|(_, v)| *v)
+            },
+        )?;
     }
     if print_table && !quiet {
         super::print(&metrics::table(axes));
@@ -97,8 +119,11 @@ pub fn write_study_run(
     write_results(&study.run.results, args)?;
     write_study(
         &study.run,
-        &study.layout,
-        &study.metrics,
+        StudyData {
+            layout: &study.layout,
+            axes: &study.metrics,
+            start_values: &study.start_values,
+        },
         settings
             .iter()
             .find(|(k, _)| *k == "scenario")

@@ -2,7 +2,7 @@
 //! need the study annotation in the system file (which columns are the axes, what to plot).
 
 use ce150_study::layout::StudyLayout;
-use ce150_study::run::axis_metrics;
+use ce150_study::run::{axis_metrics, layout_start_values};
 use cosim_master::Signals;
 use cosim_master::session::{self, OpenSystem};
 
@@ -23,16 +23,23 @@ pub fn run_command(args: &RunArgs, quiet: bool) -> CliResult {
         (_, _, Some(loaded)) => Some(StudyLayout::from_description(&loaded.description)?),
         (_, _, None) => return Err(CliError("--plot and --metrics need a system file".into())),
     };
+    let start_values = layout
+        .as_ref()
+        .map(|l| layout_start_values(&open, l))
+        .unwrap_or_default();
     let mut console = Console::new(quiet);
     let run = open.run(signals, settings, a.outputs.log_fmi_calls, &mut console)?;
     console.finish();
     report::write_results(&run.results, a)?;
     if let Some(layout) = layout {
-        let axes = axis_metrics(&run.results, &layout, None)?;
+        let axes = axis_metrics(&run.results, &layout, None, &start_values)?;
         report::write_study(
             &run,
-            &layout,
-            &axes,
+            report::StudyData {
+                layout: &layout,
+                axes: &axes,
+                start_values: &start_values,
+            },
             "custom",
             a,
             quiet,

@@ -10,7 +10,7 @@ use ce150_study::run::{self, ControllerChoice, StudyRequest, SystemChoice};
 use ce150_study::scenarios::{self, Scenario};
 
 use super::system_run::{Console, algorithm};
-use super::{CliError, CliResult, ScenarioArgs, StudyArgs, SystemArgs, report};
+use super::{CliError, CliResult, Outcome, ScenarioArgs, StudyArgs, SystemArgs, report};
 
 pub fn find_scenario(name: &str) -> CliResult<&'static Scenario> {
     scenarios::scenario(name).ok_or_else(|| {
@@ -39,7 +39,7 @@ pub fn request(scenario: &'static Scenario, study: &StudyArgs, a: &SystemArgs) -
     }
 }
 
-pub fn scenario(args: &ScenarioArgs, quiet: bool) -> CliResult {
+pub fn scenario(args: &ScenarioArgs, quiet: bool) -> CliResult<Outcome> {
     let scenario = find_scenario(&args.name)?;
     let a = &args.system_args;
     let mut choice: ControllerChoice = match &args.controller {
@@ -73,5 +73,12 @@ pub fn scenario(args: &ScenarioArgs, quiet: bool) -> CliResult {
     if let Some(variant) = &study.variant {
         settings.push(("variant", variant.clone()));
     }
-    report::write_study_run(&study, a, quiet, &settings)
+    report::write_study_run(&study, a, quiet, &settings)?;
+    match ce150_study::metrics::divergence(&study.metrics) {
+        Some(why) => {
+            super::warn_diverged(&format!("{} on {}", study.label(), scenario.name), &why);
+            Ok(Outcome::Diverged)
+        }
+        None => Ok(Outcome::Success),
+    }
 }

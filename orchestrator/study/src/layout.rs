@@ -31,8 +31,20 @@
 //!   the comparison overlays;
 //! - `Variant`: a named set of values (`Set variable` of the controller); `default="true"`
 //!   marks the one used when none is asked for (it names what the FMU's defaults are);
-//! - `Panel`/`Series`: the figure, one panel per element; `role="reference"` series are drawn
-//!   dashed, under the responses.
+//! - `Axis` may also name the control's limits, `lower`/`upper` (variables `component.name` of
+//!   the controller, read as the run starts them: preset, variant, start values), for the
+//!   fraction of time at a limit;
+//! - `Panel`/`Series`: the figure, one panel per element. A series' `role`:
+//!   - `response` (the default): solid;
+//!   - `reference`: dashed, drawn under the responses;
+//!   - `limit`: `column` names a variable like `controller.u1_min`, drawn as a dashed level at
+//!     the value the run starts it with;
+//!   - `estimate`: solid, with its first sample drawn as a dashed level (for the identifier,
+//!     `Ahat(0)` is the plant's Jacobian: the level the estimate starts from);
+//!   - `minus="COLUMN"` draws `column - COLUMN` (an error `e = y - r`).
+//!
+//!   A panel with `when="nonzero"` is left out when all its series are zero throughout (e.g.
+//!   the disturbances of a scenario without one).
 
 use std::path::Path;
 
@@ -50,6 +62,9 @@ pub struct AxisLayout {
     pub output: String,
     pub reference: String,
     pub control: String,
+    /// The control's limits, as variables of a component (`controller.u1_min`).
+    pub lower: Option<String>,
+    pub upper: Option<String>,
 }
 
 /// A named set of controller values.
@@ -67,6 +82,10 @@ pub enum SeriesRole {
     Response,
     /// A reference: dashed, drawn first.
     Reference,
+    /// A level: `column` names a variable (a parameter), drawn dashed at its start value.
+    Limit,
+    /// An adapted estimate: solid, with its first sample as a dashed level.
+    Estimate,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -74,6 +93,8 @@ pub struct Series {
     pub column: String,
     pub label: String,
     pub role: SeriesRole,
+    /// Drawn as `column - minus`.
+    pub minus: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -81,6 +102,8 @@ pub struct Panel {
     pub title: String,
     pub unit: String,
     pub series: Vec<Series>,
+    /// Left out when every series is zero throughout.
+    pub only_when_nonzero: bool,
 }
 
 /// The study data of one system.
@@ -150,6 +173,8 @@ impl StudyLayout {
                     output: attribute(element, "output", file)?,
                     reference: attribute(element, "reference", file)?,
                     control: attribute(element, "control", file)?,
+                    lower: element.attr("lower").map(str::to_string),
+                    upper: element.attr("upper").map(str::to_string),
                 }),
                 "Variant" => {
                     let name = attribute(element, "name", file)?;
@@ -177,6 +202,7 @@ impl StudyLayout {
                 "Panel" => layout.panels.push(Panel {
                     title: attribute(element, "title", file)?,
                     unit: element.attr("unit").unwrap_or_default().to_string(),
+                    only_when_nonzero: element.attr("when") == Some("nonzero"),
                     series: element
                         .children_named("Series")
                         .map(|s| {
@@ -184,9 +210,20 @@ impl StudyLayout {
                                 column: attribute(s, "column", file)?,
                                 label: attribute(s, "label", file)?,
                                 role: match s.attr("role") {
+                                    None | Some("response") => SeriesRole::Response,
                                     Some("reference") => SeriesRole::Reference,
-                                    _ => SeriesRole::Response,
+                                    Some("limit") => SeriesRole::Limit,
+                                    Some("estimate") => SeriesRole::Estimate,
+                                    Some(other) => {
+                                        return Err(StudyError(format!(
+                                            "{}:{}: unknown series role \"{other}\" (response, \
+                                             reference, limit or estimate)",
+                                            file.display(),
+                                            s.line
+                                        )));
+                                    }
                                 },
+                                minus: s.attr("minus").map(str::to_string),
                             })
                         })
                         .collect::<Result<_, StudyError>>()?,
@@ -202,6 +239,51 @@ impl StudyLayout {
             )));
         }
         Ok(layout)
+    }
+
+    /// The result columns the figure and the metrics read (a recording may keep only these).
+    pub fn columns(&self) -> Vec<String> {
+        let mut names = vec!["time".to_string()];
+        let mut add = |name: &str| {
+            if !names.iter().any(|n| n == name) {
+                names.push(name.to_string());
+            }
+        };
+        for axis in &self.axes {
+            add(&axis.output);
+            add(&axis.reference);
+            add(&axis.control);
+        }
+        for series in self.panels.iter().flat_map(|p| &p.series) {
+            if series.role != SeriesRole::Limit {
+                add(&series.column);
+            }
+            if let Some(minus) = &series.minus {
+                add(minus);
+            }
+        }
+        names
+    }
+
+    /// The variables whose start values the figure and the metrics need (the limits).
+    pub fn start_values(&self) -> Vec<String> {
+        let mut names: Vec<String> = Vec::new();
+        let limits = self
+            .axes
+            .iter()
+            .flat_map(|a| a.lower.iter().chain(&a.upper));
+        let levels = self
+            .panels
+            .iter()
+            .flat_map(|p| &p.series)
+            .filter(|s| s.role == SeriesRole::Limit)
+            .map(|s| &s.column);
+        for name in limits.chain(levels) {
+            if !names.contains(name) {
+                names.push(name.clone());
+            }
+        }
+        names
     }
 
     /// The variant called `name`, or the default one for `None`.

@@ -6,13 +6,15 @@
 //! - [`locate`]: where systems and FMUs are found at run time;
 //! - [`run`]: one scenario flown by one controller, with its metrics;
 //! - [`metrics`]: the per-axis metrics (section 9);
-//! - [`plot`]: the figure of one run, and the overlay of several.
+//! - [`plot`]: the figure of one run, and the overlay of several;
+//! - [`report`]: the whole study as one HTML page, with the paper's claims checked.
 use std::fmt;
 
 pub mod layout;
 pub mod locate;
 pub mod metrics;
 pub mod plot;
+pub mod report;
 pub mod run;
 pub mod scenarios;
 

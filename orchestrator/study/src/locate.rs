@@ -69,3 +69,23 @@ pub fn find_system(controller: &str, dirs: &[PathBuf]) -> Result<PathBuf, StudyE
         shown.join(", ")
     )))
 }
+
+/// The controllers whose systems are on `dirs` (`ce150-NAME.ssp` or `.ssd`), sorted by name.
+pub fn controllers(dirs: &[PathBuf]) -> Vec<String> {
+    let mut names: Vec<String> = dirs
+        .iter()
+        .filter_map(|dir| std::fs::read_dir(dir).ok())
+        .flat_map(|entries| entries.filter_map(Result::ok))
+        .filter_map(|entry| {
+            let name = entry.file_name().into_string().ok()?;
+            let stem = name
+                .strip_suffix(".ssp")
+                .or_else(|| name.strip_suffix(".ssd"))?;
+            let controller = stem.strip_prefix("ce150-")?;
+            is_plain_name(controller).then(|| controller.to_string())
+        })
+        .collect();
+    names.sort();
+    names.dedup();
+    names
+}

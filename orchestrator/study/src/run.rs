@@ -124,10 +124,87 @@ pub struct StudyRun {
     /// The variant that ran, if the controller has variants.
     pub variant: Option<String>,
     pub metrics: Vec<AxisMetrics>,
+    /// The start values of the variables the study data names (the control limits):
+    /// `(component.variable, value)`.
+    pub start_values: Vec<(String, f64)>,
+    /// The FMUs that ran, for provenance.
+    pub fmus: Vec<FmuInfo>,
+}
+
+/// Which FMU a component ran.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FmuInfo {
+    pub component: String,
+    pub model_name: String,
+    pub guid: String,
+    pub generation_tool: Option<String>,
+}
+
+/// The FMUs of `open`, by component.
+pub fn fmu_infos(open: &OpenSystem) -> Vec<FmuInfo> {
+    open.system
+        .components
+        .iter()
+        .zip(&open.fmus)
+        .map(|(component, fmu)| {
+            let md = fmu.model_description();
+            FmuInfo {
+                component: component.name.clone(),
+                model_name: md.model_name.clone(),
+                guid: md.guid.clone(),
+                generation_tool: md.generation_tool.clone(),
+            }
+        })
+        .collect()
+}
+
+/// The presets the presets component's FMU ships (`resources/*.ssv`), sorted.
+pub fn presets(open: &OpenSystem, layout: &StudyLayout) -> Result<Vec<String>, StudyError> {
+    let component = open.component(&layout.presets)?;
+    let resources = open.fmus[component].unpack_dir().join("resources");
+    let mut names: Vec<String> = std::fs::read_dir(&resources)
+        .map(|dir| {
+            dir.filter_map(|e| e.ok())
+                .filter_map(|e| {
+                    e.file_name()
+                        .to_str()?
+                        .strip_suffix(".ssv")
+                        .map(str::to_string)
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    Ok(names)
+}
+
+/// What a controller offers the study: its layout (variants) and its presets.
+pub fn describe_controller(
+    name: &str,
+    search_dirs: &[PathBuf],
+) -> Result<(StudyLayout, Vec<String>), StudyError> {
+    let file = locate::find_system(name, &locate::search_path(search_dirs))?;
+    let locator = session::locator(&[], locate::search_path(search_dirs))?;
+    let open = OpenSystem::open(&file, &locator)?;
+    let description = &open
+        .loaded
+        .as_ref()
+        .ok_or_else(|| StudyError("a study system is a system file".to_string()))?
+        .description;
+    let layout = StudyLayout::from_description(description)?;
+    let presets = presets(&open, &layout)?;
+    Ok((layout, presets))
 }
 
 impl StudyRun {
     /// How the run is named in tables, legends and column prefixes: `FISC takagi-sugeno`.
+    pub fn start_value(&self, name: &str) -> Option<f64> {
+        self.start_values
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| *v)
+    }
+
     pub fn label(&self) -> String {
         match &self.variant {
             Some(variant) => format!("{} {variant}", self.layout.label),
@@ -181,12 +258,53 @@ pub fn apply_preset(open: &mut OpenSystem, component: usize, name: &str) -> Resu
     Ok(())
 }
 
-/// The metrics of every axis of `layout` over `results`.
+/// The value `component.variable` starts with in `open`: the last value bound to it (the
+/// system's, a preset's, a variant's, a start value), else its start in the model description.
+/// `None` for a variable that is not a Real or has no start value.
+pub fn start_value(open: &OpenSystem, name: &str) -> Option<f64> {
+    let (component, variable) = name.split_once('.')?;
+    let index = open.system.component_index(component)?;
+    let bound = open.system.components[index]
+        .parameters
+        .iter()
+        .rev()
+        .find(|p| p.name == variable);
+    if let Some(bound) = bound {
+        return match bound.value {
+            ssp_system::Value::Real(v) => Some(v),
+            _ => None,
+        };
+    }
+    let md = open.fmus.get(index)?.model_description();
+    match md.model_variables.iter().find(|v| v.name == variable)?.kind {
+        model_description::VariableKind::Real { start, .. } => start,
+        _ => None,
+    }
+}
+
+/// The start values of the variables `layout` names (the control limits), if known.
+pub fn layout_start_values(open: &OpenSystem, layout: &StudyLayout) -> Vec<(String, f64)> {
+    layout
+        .start_values()
+        .into_iter()
+        .filter_map(|name| start_value(open, &name).map(|v| (name, v)))
+        .collect()
+}
+
+/// The metrics of every axis of `layout` over `results`; `start_values` gives the limits.
 pub fn axis_metrics(
     results: &cosim_master::Results,
     layout: &StudyLayout,
     scenario: Option<&Scenario>,
+    start_values: &[(String, f64)],
 ) -> Result<Vec<AxisMetrics>, StudyError> {
+    let value = |name: &Option<String>| {
+        let name = name.as_deref()?;
+        start_values
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| *v)
+    };
     let column = |name: &str| {
         results.column(name).ok_or_else(|| {
             StudyError(format!(
@@ -207,6 +325,8 @@ pub fn axis_metrics(
                 reference: column(&axis.reference)?,
                 control: column(&axis.control)?,
                 step_target: targets.map(|(psi, phi)| if i == 0 { psi } else { phi }),
+                limits: value(&axis.lower).zip(value(&axis.upper)),
+                measures: scenario.map(|s| s.measures),
             }))
         })
         .collect()
@@ -283,14 +403,18 @@ pub fn run(request: &StudyRequest, observer: &mut dyn RunObserver) -> Result<Stu
         Some(request.scenario.stop_time),
     )?;
     settings.algorithm = request.algorithm;
+    let start_values = layout_start_values(&open, &layout);
+    let fmus = fmu_infos(&open);
     let run = open.run(signals, settings, request.log_fmi_calls, observer)?;
-    let metrics = axis_metrics(&run.results, &layout, Some(request.scenario))?;
+    let metrics = axis_metrics(&run.results, &layout, Some(request.scenario), &start_values)?;
     Ok(StudyRun {
         run,
         layout,
         system_file,
         variant,
         metrics,
+        start_values,
+        fmus,
     })
 }
 

@@ -20,6 +20,21 @@ pub struct Scenario {
     /// The step each axis is asked to make (for overshoot, rise and settling time), or `None`
     /// when the reference is not a single step.
     pub step_targets: Option<(f64, f64)>,
+    /// What the scenario measures beyond the metrics of every run (docs/model.md section 9).
+    pub measures: Measures,
+}
+
+/// The scenario-specific metrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Measures {
+    /// A single step: overshoot, rise, settling, steady-state error.
+    Step,
+    /// A disturbance pulse on top of a settled step: the deviation from the value just before
+    /// `start` and the recovery, both within `start..until`.
+    Disturbance { start: f64, until: f64 },
+    /// Tracking: RMS and max |e| from `from` on; with `segment`, also per segment of that
+    /// length (a square wave's half periods).
+    Tracking { from: f64, segment: Option<f64> },
 }
 
 impl Scenario {
@@ -43,6 +58,10 @@ const SQUARE_HALF_PERIOD: f64 = 10.0;
 const DISTURBANCE: f64 = 0.4;
 const DISTURBANCE_START: f64 = 20.0;
 const DISTURBANCE_END: f64 = 30.0;
+/// The disturbance metrics look this long past the pulse's start (the pulse and 10 s after).
+const DISTURBANCE_EVALUATED: f64 = 20.0;
+/// The tracking metrics leave out the first seconds (the initial transient from rest).
+const TRACKING_FROM: f64 = 10.0;
 
 fn step_reference(_t: f64) -> f64 {
     STEP_REFERENCE
@@ -115,6 +134,7 @@ pub const SCENARIOS: [Scenario; 5] = [
             ("ddphi_ref", zero),
         ],
         step_targets: Some((STEP_REFERENCE, STEP_REFERENCE)),
+        measures: Measures::Step,
     },
     Scenario {
         name: "track-sine",
@@ -129,6 +149,10 @@ pub const SCENARIOS: [Scenario; 5] = [
             ("ddphi_ref", sine_ddphi),
         ],
         step_targets: None,
+        measures: Measures::Tracking {
+            from: TRACKING_FROM,
+            segment: None,
+        },
     },
     Scenario {
         name: "track-square",
@@ -136,6 +160,10 @@ pub const SCENARIOS: [Scenario; 5] = [
         stop_time: 50.0,
         signals: &[("psi_ref", square_psi), ("phi_ref", square_phi)],
         step_targets: None,
+        measures: Measures::Tracking {
+            from: TRACKING_FROM,
+            segment: Some(SQUARE_HALF_PERIOD),
+        },
     },
     Scenario {
         name: "disturbance-step",
@@ -148,6 +176,10 @@ pub const SCENARIOS: [Scenario; 5] = [
             ("d_phi", disturbance_step),
         ],
         step_targets: Some((STEP_REFERENCE, STEP_REFERENCE)),
+        measures: Measures::Disturbance {
+            start: DISTURBANCE_START,
+            until: DISTURBANCE_START + DISTURBANCE_EVALUATED,
+        },
     },
     Scenario {
         name: "disturbance-sine",
@@ -160,6 +192,10 @@ pub const SCENARIOS: [Scenario; 5] = [
             ("d_phi", disturbance_sine),
         ],
         step_targets: Some((STEP_REFERENCE, STEP_REFERENCE)),
+        measures: Measures::Disturbance {
+            start: DISTURBANCE_START,
+            until: DISTURBANCE_START + DISTURBANCE_EVALUATED,
+        },
     },
 ];
 
