@@ -50,14 +50,28 @@ pub fn ensure_venv() -> Result<Venv, String> {
     Ok(venv)
 }
 
-/// ecospy's native library links against oneTBB (Debian's `libtbb12`). Install it when missing
-/// and we may (root with apt-get, as on CI); otherwise say what to install.
+/// What the Python tests need from the system, each with the Debian package that provides it:
+/// ecospy's native library links against oneTBB (`libtbb12`); the browser test of the report
+/// opens it in headless Chromium (`chromium`).
+const SYSTEM_PACKAGES: [(&str, &str); 2] = [
+    ("ldconfig -p | grep -q 'libtbb.so.12'", "libtbb12"),
+    ("command -v chromium >/dev/null", "chromium"),
+];
+
+/// Installs the missing system packages when we may (root with apt-get, as on CI); otherwise
+/// says what to install.
 fn ensure_system_libraries() -> Result<(), String> {
-    let have_tbb = Command::new("sh")
-        .args(["-c", "ldconfig -p | grep -q 'libtbb.so.12'"])
-        .status()
-        .is_ok_and(|s| s.success());
-    if have_tbb {
+    let missing: Vec<&str> = SYSTEM_PACKAGES
+        .iter()
+        .filter(|(check, _)| {
+            !Command::new("sh")
+                .args(["-c", check])
+                .status()
+                .is_ok_and(|s| s.success())
+        })
+        .map(|(_, package)| *package)
+        .collect();
+    if missing.is_empty() {
         return Ok(());
     }
     let is_root = Command::new("id")
@@ -67,13 +81,16 @@ fn ensure_system_libraries() -> Result<(), String> {
     if is_root && Path::new("/usr/bin/apt-get").exists() {
         run(Command::new("sh").args([
             "-c",
-            "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libtbb12",
+            &format!(
+                "apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq {}",
+                missing.join(" ")
+            ),
         ]))
     } else {
-        Err(
-            "ecospy needs the oneTBB runtime: install Debian's libtbb12 (apt-get install libtbb12)"
-                .to_string(),
-        )
+        Err(format!(
+            "the Python tests need the Debian packages {0} (apt-get install {0})",
+            missing.join(" ")
+        ))
     }
 }
 
