@@ -628,8 +628,8 @@ pub struct OverlayRun<'a> {
 
 /// The overlay of `runs`: per axis of the first run, a panel of every run's output with the
 /// reference (of the first run, dashed, under), one of every run's error and one of every
-/// run's control with the first run's limits; runs are matched by axis name and keep one
-/// colour throughout.
+/// run's control with the first run's limits; runs are matched by axis name, keep one colour
+/// throughout and are drawn last first (the first run on top).
 pub fn overlay_figure(title: &str, runs: &[OverlayRun<'_>]) -> Result<Figure, String> {
     let first = runs.first().ok_or("nothing to compare")?;
     let mut figure = Figure {
@@ -665,17 +665,20 @@ pub fn overlay_figure(title: &str, runs: &[OverlayRun<'_>]) -> Result<Figure, St
                 },
             });
         }
-        for (label, limit) in [("lower limit", &axis.lower), ("upper limit", &axis.upper)] {
+        let limits = [&axis.lower, &axis.upper];
+        for (k, limit) in limits.iter().enumerate() {
             if let Some(v) = limit.as_deref().and_then(|n| (first.start_values)(n)) {
                 control.lines.push(Line {
-                    label: Some(format!("{} {label}", first.label)),
+                    label: (k == 0).then(|| format!("limits ({})", first.label)),
                     color: LIMIT,
                     stroke: Stroke::Dashed,
                     data: LineData::Level(v),
                 });
             }
         }
-        for (r, run) in runs.iter().enumerate() {
+        // The last run first, so the first run's lines are on top (a chattering band of a later
+        // run does not hide them); each run keeps its colour.
+        for (r, run) in runs.iter().enumerate().rev() {
             let Some(own) = run.axes.iter().find(|a| a.name == axis.name) else {
                 continue;
             };
