@@ -548,6 +548,18 @@ fn report_writes_one_self_contained_page() {
     );
     let html = std::fs::read_to_string(dir.path().join("out/index.html")).unwrap();
     assert!(html.contains("id=\"claims-table\""));
+    // Six claims, each with a verdict; what the runs show: the sign law chatters thousands of
+    // times more, and the paper preset does not survive the square wave.
+    let claims = html.split("id=\"claims-table\"").nth(1).unwrap();
+    let claims = &claims[..claims.find("</table>").unwrap()];
+    let verdicts = ["supported", "not-supported", "not-measured"];
+    let rows = verdicts
+        .iter()
+        .map(|v| claims.matches(&format!("<tr class=\"{v}\">")).count())
+        .sum::<usize>();
+    assert_eq!(rows, 6, "{claims}");
+    assert!(claims.contains("<tr class=\"supported\"><td class=\"text\">The fuzzy switching term"));
+    assert!(claims.contains("<tr class=\"not-supported\"><td class=\"text\">(Not claimed"));
     // 5 scenarios x (3 laws + the PID) x 2 presets = 40 runs, each with its figure, and one
     // overlay per scenario and preset.
     assert_eq!(html.matches("<details>").count(), 40);

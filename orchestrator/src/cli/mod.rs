@@ -84,7 +84,7 @@ pub enum Command {
     Scenario(ScenarioArgs),
     /// Fly one CE150 experiment with several controllers and compare them.
     Compare(CompareArgs),
-    /// Run the whole study (every scenario, law, preset and the PID) into one HTML report.
+    /// Run the whole study (every scenario, controller, variant and preset) into one HTML report.
     Report(ReportArgs),
     /// Show what an FMU declares (like `fmpy info`).
     Info {
@@ -247,8 +247,11 @@ pub struct ReportArgs {
     /// Worker threads (default: the available parallelism).
     #[arg(long)]
     pub jobs: Option<usize>,
-    #[command(flatten)]
-    pub study: StudyArgs,
+    /// A folder to look for the controllers' systems (`ce150-NAME.ssp`) and FMUs in, before the
+    /// executable's folder, `fmu/` beside it and the current folder (repeatable). Every system
+    /// found is in the study, with each of its variants and presets.
+    #[arg(long = "system-dir", value_name = "DIR")]
+    pub system_dirs: Vec<PathBuf>,
 }
 
 /// Runs a parsed command line.

@@ -16,7 +16,7 @@ use super::{CliError, CliResult, Outcome, ReportArgs};
 
 pub fn report(args: &ReportArgs, quiet: bool) -> CliResult<Outcome> {
     let started = Instant::now();
-    let search_dirs = args.study.system_dirs.clone();
+    let search_dirs = args.system_dirs.clone();
     let plan = report::plan(&search_dirs)?;
     let jobs = args
         .jobs
