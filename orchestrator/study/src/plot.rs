@@ -465,15 +465,16 @@ impl Figure {
         let is_svg = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("svg"));
-        if is_svg {
+        let written = if is_svg {
             let root = SVGBackend::new(path, size).into_drawing_area();
             self.draw(&root)
         } else {
-            let (bytes, geometry) = self.png()?;
-            std::fs::write(path, bytes).map_err(|e| format!("writing {}: {e}", path.display()))?;
-            Ok(geometry)
-        }
-        .map_err(|e| format!("{e} ({})", path.display()))
+            self.png().and_then(|(bytes, geometry)| {
+                std::fs::write(path, bytes).map_err(|e| e.to_string())?;
+                Ok(geometry)
+            })
+        };
+        written.map_err(|e| format!("writing {}: {e}", path.display()))
     }
 
     /// The figure as an SVG document.

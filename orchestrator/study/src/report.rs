@@ -141,15 +141,15 @@ pub struct Overlay {
     pub panels: Vec<PanelGeometry>,
 }
 
-/// Encodes RGB pixels as PNG.
+/// The figure as PNG, also written to `dir/name.png`.
 fn png(
     figure: &plot::Figure,
     dir: &std::path::Path,
     name: &str,
 ) -> Result<(Vec<u8>, Vec<PanelGeometry>), String> {
     let path = dir.join(format!("{name}.png"));
-    let panels = figure.write(&path)?;
-    let bytes = std::fs::read(&path).map_err(|e| format!("reading {}: {e}", path.display()))?;
+    let (bytes, panels) = figure.png()?;
+    std::fs::write(&path, &bytes).map_err(|e| format!("writing {}: {e}", path.display()))?;
     Ok((bytes, panels))
 }
 
