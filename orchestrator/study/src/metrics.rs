@@ -193,36 +193,38 @@ fn disturbance(
     })
 }
 
-fn rms_and_max(errors: impl Iterator<Item = f64>) -> (f64, f64) {
+/// RMS and max |e| of `errors`; `None` if there are none. A non-finite error makes both
+/// non-finite (a diverged stretch is not hidden).
+fn rms_and_max(errors: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     let (mut sum, mut max, mut n) = (0.0, 0.0_f64, 0usize);
     for e in errors {
         sum += e * e;
-        max = max.max(e.abs());
+        max = if e.is_nan() {
+            f64::NAN
+        } else {
+            max.max(e.abs())
+        };
         n += 1;
     }
-    if n == 0 {
-        (f64::NAN, f64::NAN)
-    } else {
-        ((sum / n as f64).sqrt(), max)
-    }
+    (n > 0).then(|| ((sum / n as f64).sqrt(), max))
 }
 
 fn tracking(time: &[f64], error: &[f64], from: f64, segment: Option<f64>) -> TrackingMetrics {
-    let after = |lo: f64, hi: f64| {
+    let within = |lo: f64, hi: f64| {
         time.iter()
             .zip(error)
             .filter(move |(t, _)| **t >= lo && **t < hi)
             .map(|(_, e)| *e)
     };
     let end = time.last().copied().unwrap_or(from);
-    let (rms, max) = rms_and_max(after(from, f64::INFINITY));
+    let (rms, max) = rms_and_max(within(from, f64::INFINITY)).unwrap_or((f64::NAN, f64::NAN));
     let mut segments = Vec::new();
     if let Some(length) = segment.filter(|l| *l > 0.0) {
         let mut lo = from;
         while lo < end {
             let hi = (lo + length).min(end);
-            let (rms, max) = rms_and_max(after(lo, hi));
-            if rms.is_finite() || max.is_nan() {
+            // Segments without samples (a recording coarser than the segment) are left out.
+            if let Some((rms, max)) = rms_and_max(within(lo, hi)) {
                 segments.push(TrackingSegment {
                     start_s: lo,
                     end_s: hi,
@@ -722,6 +724,42 @@ mod tests {
         let m = axis_metrics(&samples(&time, &y, &r, &r, None, None));
         assert!(m.diverged);
         assert!(m.divergence.unwrap().contains("not finite from t = 5 s"));
+    }
+
+    /// A square-wave run that blows up in its third segment: the first two keep their
+    /// numbers, the third and later are non-finite (written as null), none is left out.
+    #[test]
+    fn a_diverged_segment_is_not_hidden() {
+        let time = grid(1e-2, 50.0);
+        let y: Vec<f64> = time
+            .iter()
+            .map(|&t| if t < 30.0 { 0.01 } else { f64::INFINITY })
+            .collect();
+        let r = vec![0.0; time.len()];
+        let m = axis_metrics(&samples(
+            &time,
+            &y,
+            &r,
+            &r,
+            None,
+            Some(Measures::Tracking {
+                from: 10.0,
+                segment: Some(10.0),
+            }),
+        ));
+        let t = m.tracking.clone().unwrap();
+        assert_eq!(t.segments.len(), 4);
+        assert!((t.segments[0].rms_error_rad - 0.01).abs() < 1e-15);
+        assert!((t.segments[1].max_abs_error_rad - 0.01).abs() < 1e-15);
+        assert!(t.segments[2].max_abs_error_rad.is_infinite());
+        assert!(t.rms_error_rad.is_infinite());
+        assert!(m.diverged);
+        let text = json("track-square", &[], &[m]);
+        let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(
+            value["axes"]["x"]["tracking"]["segments"][2]["max_abs_error_rad"],
+            serde_json::Value::Null
+        );
     }
 
     #[test]
