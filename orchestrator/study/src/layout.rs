@@ -310,3 +310,97 @@ impl StudyLayout {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(text: &str) -> Result<StudyLayout, StudyError> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("system.ssd");
+        std::fs::write(&path, text).unwrap();
+        let loaded = ssp_system::load_system(&path)?;
+        StudyLayout::from_description(&loaded.description)
+    }
+
+    fn system_file(name: &str) -> String {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../systems")
+            .join(name);
+        std::fs::read_to_string(path).unwrap()
+    }
+
+    /// The FISC's figure: the columns it needs (a recording may keep only these), the limits it
+    /// reads as start values, every estimate with its role.
+    #[test]
+    fn the_fisc_system_lists_what_its_figure_and_metrics_need() {
+        let layout = load(&system_file("ce150-fisc.ssd")).unwrap();
+        let columns = layout.columns();
+        for name in [
+            "time",
+            "plant.x[1]",
+            "plant.x[5]",
+            "controller.psi_ref",
+            "controller.u2",
+            "plant.d_psi",
+            "controller.sigma_v",
+            "controller.a_h21",
+            "controller.a_v25",
+            "controller.a_v55",
+        ] {
+            assert!(columns.iter().any(|c| c == name), "{name} in {columns:?}");
+        }
+        assert!(
+            !columns
+                .iter()
+                .any(|c| c.ends_with("_min") || c.ends_with("_max"))
+        );
+        assert_eq!(
+            layout.start_values(),
+            [
+                "controller.u1_min",
+                "controller.u1_max",
+                "controller.u2_min",
+                "controller.u2_max"
+            ]
+        );
+        let estimates: Vec<&str> = layout
+            .panels
+            .iter()
+            .flat_map(|p| &p.series)
+            .filter(|s| s.role == SeriesRole::Estimate)
+            .map(|s| s.label.as_str())
+            .collect();
+        assert_eq!(
+            estimates,
+            [
+                "a_h21", "a_h22", "a_h23", "a_v22", "a_v23", "a_v55", "a_v25"
+            ]
+        );
+        let disturbances = layout.panels.iter().find(|p| p.title.contains("d(t)"));
+        assert!(disturbances.unwrap().only_when_nonzero);
+        let error = layout.panels.iter().find(|p| p.title.contains("e_psi"));
+        assert_eq!(
+            error.unwrap().series[0].minus.as_deref(),
+            Some("controller.psi_ref")
+        );
+        assert_eq!(layout.axes[1].lower.as_deref(), Some("controller.u2_min"));
+        // The PID's system reads the same limits.
+        let pid = load(&system_file("ce150-pid.ssd")).unwrap();
+        assert_eq!(pid.start_values(), layout.start_values());
+    }
+
+    #[test]
+    fn an_unknown_series_role_is_refused_with_its_line() {
+        let text = system_file("ce150-fisc.ssd").replace(
+            "<Series column=\"controller.sigma_h\" label=\"sigma_h\"/>",
+            "<Series column=\"controller.sigma_h\" label=\"sigma_h\" role=\"dotted\"/>",
+        );
+        let message = load(&text).unwrap_err().to_string();
+        assert!(
+            message.contains("unknown series role \"dotted\""),
+            "{message}"
+        );
+        assert!(message.contains("system.ssd:"), "{message}");
+    }
+}
