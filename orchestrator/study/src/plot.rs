@@ -627,7 +627,8 @@ pub struct OverlayRun<'a> {
     pub start_values: StartValuesFn<'a>,
 }
 
-/// The overlay of `runs`: per axis of the first run, a panel of every run's output with the
+/// The overlay of `runs`, a row per kind and a column per axis: per axis of the first run, a
+/// panel of every run's output with the
 /// reference (of the first run, dashed, under), one of every run's error and one of every
 /// run's control with the first run's limits; runs are matched by axis name, keep one colour
 /// throughout and are drawn last first (the first run on top).
@@ -637,6 +638,7 @@ pub fn overlay_figure(title: &str, runs: &[OverlayRun<'_>]) -> Result<Figure, St
         title: title.to_string(),
         panels: Vec::new(),
     };
+    let mut by_axis: Vec<[PanelPlot; 3]> = Vec::new();
     for axis in first.axes {
         let mut output = PanelPlot {
             title: format!("{} and its reference", axis.name),
@@ -713,7 +715,19 @@ pub fn overlay_figure(title: &str, runs: &[OverlayRun<'_>]) -> Result<Figure, St
                 control.lines.push(line(u.to_vec()));
             }
         }
-        for panel in [output, error, control] {
+        by_axis.push([output, error, control]);
+    }
+    // A row per kind (outputs, errors, controls), a column per axis.
+    for kind in 0..3 {
+        for panels in &mut by_axis {
+            let panel = std::mem::replace(
+                &mut panels[kind],
+                PanelPlot {
+                    title: String::new(),
+                    unit: String::new(),
+                    lines: Vec::new(),
+                },
+            );
             if !panel.lines.is_empty() {
                 figure.panels.push(panel);
             }
