@@ -47,18 +47,30 @@ pub fn title(settings: &[(&str, String)]) -> String {
         .join(", ")
 }
 
-/// `--plot` and `--metrics` of one run of a system with the study annotation, and the metrics
-/// table on stdout unless quiet (or, with `print_table` false, never).
+/// One finished run of a system with the study annotation, and what was measured on it.
+pub struct Outcome<'a> {
+    pub run: &'a SystemRun,
+    pub layout: &'a StudyLayout,
+    pub axes: &'a [AxisMetrics],
+    /// The scenario's name (`custom` for a plain `run`).
+    pub scenario: &'a str,
+}
+
+/// `--plot` and `--metrics` of `outcome`, and the metrics table on stdout unless quiet (or, with
+/// `print_table` false, never).
 pub fn write_study(
-    run: &SystemRun,
-    layout: &StudyLayout,
-    axes: &[AxisMetrics],
-    scenario_name: &str,
+    outcome: &Outcome<'_>,
     args: &SystemArgs,
     quiet: bool,
     print_table: bool,
     settings: &[(&str, String)],
 ) -> CliResult {
+    let Outcome {
+        run,
+        layout,
+        axes,
+        scenario: scenario_name,
+    } = *outcome;
     if let Some(path) = &args.plot {
         ensure_parent(path)?;
         plot::write_png(path, &title(settings), &layout.panels, &|name| {
@@ -95,17 +107,14 @@ pub fn write_study_run(
     settings: &[(&str, String)],
 ) -> CliResult {
     write_results(&study.run.results, args)?;
-    write_study(
-        &study.run,
-        &study.layout,
-        &study.metrics,
-        settings
+    let outcome = Outcome {
+        run: &study.run,
+        layout: &study.layout,
+        axes: &study.metrics,
+        scenario: settings
             .iter()
             .find(|(k, _)| *k == "scenario")
             .map_or("custom", |(_, v)| v.as_str()),
-        args,
-        quiet,
-        true,
-        settings,
-    )
+    };
+    write_study(&outcome, args, quiet, true, settings)
 }

@@ -29,11 +29,14 @@ pub fn run_command(args: &RunArgs, quiet: bool) -> CliResult {
     report::write_results(&run.results, a)?;
     if let Some(layout) = layout {
         let axes = axis_metrics(&run.results, &layout, None)?;
+        let outcome = report::Outcome {
+            run: &run,
+            layout: &layout,
+            axes: &axes,
+            scenario: "custom",
+        };
         report::write_study(
-            &run,
-            &layout,
-            &axes,
-            "custom",
+            &outcome,
             a,
             quiet,
             a.metrics.is_some(),
