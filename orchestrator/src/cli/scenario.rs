@@ -72,6 +72,12 @@ pub fn scenario(args: &ScenarioArgs, quiet: bool) -> CliResult {
     ];
     if let Some(variant) = &study.variant {
         settings.push(("variant", variant.clone()));
+        // The values the variant set (e.g. `switching`), under the variable's name.
+        if let Ok(Some(values)) = study.layout.variant(Some(variant)) {
+            for (name, value) in &values.values {
+                settings.push((name.as_str(), value.clone()));
+            }
+        }
     }
     report::write_study_run(&study, a, quiet, &settings)
 }
