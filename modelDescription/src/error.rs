@@ -52,6 +52,19 @@ pub enum ReadErrorKind {
         /// What was expected, e.g. "<ModelVariables>".
         expected: &'static str,
     },
+    /// Elements are nested deeper than [`MAX_NESTING_DEPTH`](crate::MAX_NESTING_DEPTH) (the line
+    /// is that of the first element too deep).
+    TooDeep {
+        /// The deepest nesting allowed.
+        limit: usize,
+    },
+    /// The document is longer than [`MAX_DOCUMENT_BYTES`](crate::MAX_DOCUMENT_BYTES).
+    TooLarge {
+        /// The document's length in bytes.
+        size: usize,
+        /// The longest document read, in bytes.
+        limit: usize,
+    },
 }
 
 impl ReadError {
@@ -122,6 +135,14 @@ impl fmt::Display for ReadError {
             ReadErrorKind::MissingElement { expected } => {
                 write!(f, "the required element {expected} is missing")
             }
+            ReadErrorKind::TooDeep { limit } => write!(
+                f,
+                "elements nested deeper than {limit} levels (a model description needs fewer than 20)"
+            ),
+            ReadErrorKind::TooLarge { size, limit } => write!(
+                f,
+                "the document is {size} bytes long, more than the {limit} bytes a model description may have"
+            ),
         }
     }
 }

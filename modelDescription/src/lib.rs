@@ -42,6 +42,7 @@ mod write;
 
 pub use check::{Problem, Rule};
 pub use error::{ReadError, ReadErrorKind};
+pub use read::{MAX_DOCUMENT_BYTES, MAX_NESTING_DEPTH};
 pub use types::*;
 pub use variables::{allowed_initials, default_initial, is_legal_combination};
 pub use write::format_real;

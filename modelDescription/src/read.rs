@@ -9,12 +9,42 @@
 //! root `<fmiModelDescription fmiVersion="2.0">`, required attributes must be present, and every
 //! attribute this crate reads must have a value of its type (a `valueReference="abc"` is an error,
 //! not a zero).
+//!
+//! Safe against hostile documents:
+//!
+//! - **Time** is linear in the document's length: one pass of quick-xml's reader, duplicate
+//!   attributes found by hashing, line numbers counted forward once, every lookup in the tree
+//!   bounded by the few attributes and children that are kept.
+//! - **Stack**: nothing recurses. The parser keeps explicit stacks; the tree it builds is at most
+//!   five levels deep; elements nested deeper than [`MAX_NESTING_DEPTH`] are refused.
+//! - **Memory**: the tree keeps only the elements and attributes the conversion reads, and
+//!   borrows their names and values from the document. It costs a few times the length of the
+//!   kept part of the document (a `<ScalarVariable>` with a `<Real>` and its entries in
+//!   `<ModelStructure>` take under a kilobyte of tree), and the document may be at most
+//!   [`MAX_DOCUMENT_BYTES`] long.
 
+use std::borrow::Cow;
+use std::collections::HashMap;
+use std::collections::hash_map::Entry;
+
+use quick_xml::events::attributes::{AttrError, Attributes};
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::reader::Reader;
 
 use crate::error::{ReadError, ReadErrorKind};
 use crate::types::*;
+
+/// How deeply elements may nest. Real model descriptions nest fewer than 20 levels (the root,
+/// `<ModelVariables>`, `<ScalarVariable>`, `<Real>`, and a few more in vendor annotations); 256
+/// leaves room for any annotation and still refuses a hostile document (a million nested
+/// elements) with a clear error instead of letting it cost unbounded bookkeeping.
+pub const MAX_NESTING_DEPTH: usize = 256;
+
+/// The longest document [`ModelDescription::from_xml`] reads, in bytes: 512 MiB. A model
+/// description with a million variables is about 150 to 250 MB. The reader allocates a few times
+/// the length of the parts of the document it reads (its element tree keeps only the elements
+/// and attributes it converts, and borrows their text), so the limit bounds its memory too.
+pub const MAX_DOCUMENT_BYTES: usize = 512 << 20;
 
 impl ModelDescription {
     /// Reads a modelDescription.xml (FMI 2.0), leniently: unknown elements and attributes are
@@ -27,27 +57,45 @@ impl ModelDescription {
     /// (fmiVersion, modelName, guid, a variable's name or valueReference, ...), a value that is not
     /// of the attribute's type, a missing `<ModelVariables>`, a variable without a type element.
     ///
+    /// Hostile input is refused, not obeyed: a document longer than [`MAX_DOCUMENT_BYTES`] or
+    /// nesting elements deeper than [`MAX_NESTING_DEPTH`] is an error. Reading takes time linear
+    /// in the length of the document (no recursion, duplicate attributes are found by hashing).
+    ///
     /// The text must already be decoded (the caller turns the file's bytes into a `&str`; the
     /// encoding named in the XML declaration is not looked at).
     pub fn from_xml(xml: &str) -> Result<ModelDescription, ReadError> {
+        if xml.len() > MAX_DOCUMENT_BYTES {
+            return Err(ReadError::new(
+                None,
+                None,
+                ReadErrorKind::TooLarge {
+                    size: xml.len(),
+                    limit: MAX_DOCUMENT_BYTES,
+                },
+            ));
+        }
         let root = parse_tree(xml)?;
         read_model_description(&root)
     }
 }
 
-/// One attribute with the line it starts on.
-struct Attr {
-    name: String,
-    value: String,
+/// One attribute that the conversion reads, with the line it starts on. Its value borrows the
+/// document unless it had to be unescaped.
+struct Attr<'a> {
+    name: &'static str,
+    value: Cow<'a, str>,
     line: u32,
 }
 
-/// One element of the tree (text, comments and the like are dropped).
-struct Node {
-    name: String,
+/// One element of the tree (text, comments and the like are dropped). Only the elements and
+/// attributes that the conversion reads are kept (see [`is_read_element`] and
+/// [`READ_ATTRIBUTES`]), so the tree is at most five levels deep and vendor annotations cost no
+/// memory however large they are.
+struct Node<'a> {
+    name: &'a str,
     line: u32,
-    attrs: Vec<Attr>,
-    children: Vec<Node>,
+    attrs: Vec<Attr<'a>>,
+    children: Vec<Node<'a>>,
 }
 
 /// Turns byte offsets into 1-based line numbers, counting forward from the last query (the parser
@@ -90,56 +138,45 @@ fn not_xml(line: u32, message: impl Into<String>) -> ReadError {
     ReadError::new(Some(line), None, ReadErrorKind::NotXml(message.into()))
 }
 
-/// Parses the document into an element tree, checking well-formedness.
-fn parse_tree(xml: &str) -> Result<Node, ReadError> {
+/// Parses the document into an element tree, checking well-formedness. A loop over quick-xml's
+/// events with explicit stacks: nothing recurses, whatever the nesting.
+fn parse_tree(xml: &str) -> Result<Node<'_>, ReadError> {
     let mut reader = Reader::from_str(xml);
-    let mut lines = LineCounter::new(xml);
-    let mut open: Vec<Node> = Vec::new();
-    let mut root: Option<Node> = None;
+    let mut tree = TreeBuilder {
+        xml,
+        lines: LineCounter::new(xml),
+        open_names: Vec::new(),
+        open: Vec::new(),
+        root: None,
+        seen: SeenNames::default(),
+    };
     loop {
         let event_start = reader.buffer_position();
         let event = match reader.read_event() {
             Ok(event) => event,
             Err(error) => {
                 return Err(not_xml(
-                    lines.line_at(reader.error_position()),
+                    tree.lines.line_at(reader.error_position()),
                     error.to_string(),
                 ));
             }
         };
         match event {
-            Event::Start(tag) => {
-                let node = make_node(&tag, event_start, &mut lines)?;
-                if open.is_empty() && root.is_some() {
-                    return Err(not_xml(
-                        node.line,
-                        format!("a second root element <{}>", node.name),
-                    ));
-                }
-                open.push(node);
-            }
-            Event::Empty(tag) => {
-                let node = make_node(&tag, event_start, &mut lines)?;
-                attach(node, &mut open, &mut root)?;
-            }
-            Event::End(_) => {
-                // quick-xml has checked that the end tag matches the innermost open element.
-                if let Some(node) = open.pop() {
-                    attach(node, &mut open, &mut root)?;
-                }
-            }
+            Event::Start(tag) => tree.element(&tag, event_start, false)?,
+            Event::Empty(tag) => tree.element(&tag, event_start, true)?,
+            Event::End(_) => tree.end(),
             Event::Text(text) => {
-                if open.is_empty() && !text.iter().all(u8::is_ascii_whitespace) {
+                if tree.open_names.is_empty() && !text.iter().all(u8::is_ascii_whitespace) {
                     return Err(not_xml(
-                        lines.line_at(event_start),
+                        tree.lines.line_at(event_start),
                         "text outside the root element",
                     ));
                 }
             }
             Event::CData(_) => {
-                if open.is_empty() {
+                if tree.open_names.is_empty() {
                     return Err(not_xml(
-                        lines.line_at(event_start),
+                        tree.lines.line_at(event_start),
                         "CDATA outside the root element",
                     ));
                 }
@@ -148,112 +185,315 @@ fn parse_tree(xml: &str) -> Result<Node, ReadError> {
             Event::Comment(_) | Event::Decl(_) | Event::PI(_) | Event::DocType(_) => {}
         }
     }
-    if let Some(unclosed) = open.last() {
+    if let Some(&(name, line)) = tree.open_names.last() {
         return Err(not_xml(
-            lines.line_at(u64::try_from(xml.len()).unwrap_or(u64::MAX)),
-            format!(
-                "the document ends before <{}> (opened on line {}) is closed",
-                unclosed.name, unclosed.line
-            ),
+            tree.lines
+                .line_at(u64::try_from(xml.len()).unwrap_or(u64::MAX)),
+            format!("the document ends before <{name}> (opened on line {line}) is closed"),
         ));
     }
-    root.ok_or_else(|| not_xml(lines.line_at(0), "the document has no root element"))
+    tree.root
+        .ok_or_else(|| not_xml(tree.lines.line_at(0), "the document has no root element"))
 }
 
-/// Hangs a complete element under its parent, or makes it the root.
-fn attach(node: Node, open: &mut [Node], root: &mut Option<Node>) -> Result<(), ReadError> {
-    if let Some(parent) = open.last_mut() {
-        parent.children.push(node);
-    } else if root.is_some() {
-        return Err(not_xml(
-            node.line,
-            format!("a second root element <{}>", node.name),
-        ));
-    } else {
-        *root = Some(node);
-    }
-    Ok(())
+/// The state of [`parse_tree`].
+struct TreeBuilder<'a> {
+    xml: &'a str,
+    lines: LineCounter<'a>,
+    /// Every open element, kept or skipped, with the line it starts on (for the message when
+    /// the document ends early). Never longer than [`MAX_NESTING_DEPTH`].
+    open_names: Vec<(&'a str, u32)>,
+    /// The open elements that are kept: the outermost `open.len()` of `open_names` (the
+    /// children of a skipped element are skipped).
+    open: Vec<Node<'a>>,
+    root: Option<Node<'a>>,
+    /// Reused for every element, so that an element with few attributes allocates nothing.
+    seen: SeenNames<'a>,
 }
 
-fn make_node(
-    tag: &BytesStart<'_>,
-    tag_start: u64,
-    lines: &mut LineCounter<'_>,
-) -> Result<Node, ReadError> {
-    let line = lines.line_at(tag_start);
-    let name = String::from_utf8_lossy(tag.name().as_ref()).into_owned();
-    // Where each attribute starts inside the tag, for its line number (multi-line tags are common:
-    // Dymola and the Reference FMUs put one attribute per line).
-    let offsets = attribute_offsets(tag);
-    let mut attrs = Vec::new();
-    for (position, attribute) in tag.attributes().enumerate() {
-        let attribute = attribute.map_err(|error| not_xml(line, format!("<{name}>: {error}")))?;
-        let value = attribute
-            .unescape_value()
-            .map_err(|error| not_xml(line, format!("<{name}>: {error}")))?
-            .into_owned();
-        let attribute_line = match offsets.get(position) {
-            // +1 for the '<' that the tag's content does not include.
-            Some(&offset) => lines.line_at(tag_start + 1 + offset as u64),
-            None => line,
-        };
-        attrs.push(Attr {
-            name: String::from_utf8_lossy(attribute.key.as_ref()).into_owned(),
-            value,
-            line: attribute_line,
-        });
+impl<'a> TreeBuilder<'a> {
+    /// A start tag (`empty` false) or an empty-element tag (`empty` true) at `tag_start`.
+    fn element(
+        &mut self,
+        tag: &BytesStart<'_>,
+        tag_start: u64,
+        empty: bool,
+    ) -> Result<(), ReadError> {
+        let line = self.lines.line_at(tag_start);
+        let content = tag_content(self.xml, tag, tag_start).ok_or_else(|| {
+            not_xml(
+                line,
+                "the parser reported a tag that is not where it says (please report this)",
+            )
+        })?;
+        let name = content.get(..tag.name().as_ref().len()).unwrap_or(content);
+        let depth = self.open_names.len() + 1;
+        if depth > MAX_NESTING_DEPTH {
+            return Err(ReadError::new(
+                Some(line),
+                None,
+                ReadErrorKind::TooDeep {
+                    limit: MAX_NESTING_DEPTH,
+                },
+            ));
+        }
+        let keep = depth == 1
+            || (self.open.len() == depth - 1
+                && self
+                    .open
+                    .last()
+                    .is_some_and(|parent| is_read_element(parent.name, name)));
+        let attrs = self.attributes(content, name, tag_start, line, keep)?;
+        if depth == 1 && self.root.is_some() {
+            return Err(not_xml(line, format!("a second root element <{name}>")));
+        }
+        if keep {
+            let node = Node {
+                name,
+                line,
+                attrs,
+                children: Vec::new(),
+            };
+            if empty {
+                self.attach(node);
+            } else {
+                self.open.push(node);
+            }
+        }
+        if !empty {
+            self.open_names.push((name, line));
+        }
+        Ok(())
     }
-    Ok(Node {
-        name,
-        line,
-        attrs,
-        children: Vec::new(),
-    })
+
+    fn end(&mut self) {
+        // quick-xml has checked that the end tag matches the innermost open element.
+        let depth = self.open_names.len();
+        self.open_names.pop();
+        if self.open.len() == depth
+            && let Some(node) = self.open.pop()
+        {
+            self.attach(node);
+        }
+    }
+
+    /// Hangs a complete element under its parent, or makes it the root (a second root has been
+    /// refused when its tag was read).
+    fn attach(&mut self, node: Node<'a>) {
+        match self.open.last_mut() {
+            Some(parent) => parent.children.push(node),
+            None => self.root = Some(node),
+        }
+    }
+
+    /// Checks every attribute of a tag (syntax, no duplicate name, entities) and returns those
+    /// the conversion reads when the element is kept.
+    fn attributes(
+        &mut self,
+        content: &'a str,
+        element: &str,
+        tag_start: u64,
+        line: u32,
+        keep: bool,
+    ) -> Result<Vec<Attr<'a>>, ReadError> {
+        let malformed =
+            |error: &dyn std::fmt::Display| not_xml(line, format!("<{element}>: {error}"));
+        let mut attrs = Vec::new();
+        self.seen.clear();
+        // quick-xml's own duplicate check compares each attribute with every one before it
+        // (200k attributes took 28 s); `seen` does it in linear time, with the same message.
+        let mut attributes = Attributes::new(content, element.len());
+        attributes.with_checks(false);
+        for attribute in attributes {
+            let attribute = attribute.map_err(|error| malformed(&error))?;
+            let key = attribute.key.into_inner();
+            let offset = offset_in(content.as_bytes(), key).unwrap_or(0);
+            if let Some(previous) = self.seen.insert(key, offset) {
+                return Err(malformed(&AttrError::Duplicated(offset, previous)));
+            }
+            let value = attribute
+                .unescape_value()
+                .map_err(|error| malformed(&error))?;
+            if keep && let Some(name) = read_attribute_name(key) {
+                // +1 for the '<' that the tag's content does not include.
+                let offset = u64::try_from(offset).unwrap_or(u64::MAX);
+                let line = self.lines.line_at(tag_start.saturating_add(1 + offset));
+                attrs.push(Attr { name, value, line });
+            }
+        }
+        Ok(attrs)
+    }
 }
 
-/// Byte offsets of the attribute names inside a tag's content (`name a="1" b='2'`), in order.
-/// The attributes themselves are parsed (and checked) by quick-xml; this only locates them.
-fn attribute_offsets(tag: &[u8]) -> Vec<usize> {
-    let is_space = |byte: u8| byte.is_ascii_whitespace();
-    let mut offsets = Vec::new();
-    let mut i = 0;
-    while i < tag.len() && !is_space(tag[i]) {
-        i += 1;
-    }
-    loop {
-        while i < tag.len() && is_space(tag[i]) {
-            i += 1;
-        }
-        if i >= tag.len() || tag[i] == b'/' {
-            break;
-        }
-        offsets.push(i);
-        while i < tag.len() && tag[i] != b'"' && tag[i] != b'\'' {
-            i += 1;
-        }
-        if i >= tag.len() {
-            break;
-        }
-        let quote = tag[i];
-        i += 1;
-        while i < tag.len() && tag[i] != quote {
-            i += 1;
-        }
-        i += 1;
-    }
-    offsets
+/// The tag's text in the document: after `<`, before `>` or `/>`, the part quick-xml hands over
+/// as `tag`. Taking it from the document (and checking it is the same) gives names and values
+/// that live as long as the document, so the tree borrows them instead of copying.
+fn tag_content<'a>(xml: &'a str, tag: &BytesStart<'_>, tag_start: u64) -> Option<&'a str> {
+    let start = usize::try_from(tag_start).ok()?.checked_add(1)?;
+    let content = xml.get(start..start.checked_add(tag.len())?)?;
+    (content.as_bytes() == &**tag).then_some(content)
 }
 
-impl Node {
-    fn attr(&self, name: &str) -> Option<&Attr> {
+/// Where `part` starts inside `whole`, when it is a part of it (attribute names are: quick-xml
+/// slices them out of the tag's content).
+fn offset_in(whole: &[u8], part: &[u8]) -> Option<usize> {
+    let offset = part.as_ptr().addr().checked_sub(whole.as_ptr().addr())?;
+    (offset.checked_add(part.len())? <= whole.len()).then_some(offset)
+}
+
+/// The attribute names of one element seen so far, with where each starts: a short list while
+/// there are few (most elements have a handful), a hash map beyond, so that checking an
+/// element's n attributes for duplicates takes O(n) time, never O(n²).
+#[derive(Default)]
+struct SeenNames<'a> {
+    few: Vec<(&'a [u8], usize)>,
+    many: HashMap<&'a [u8], usize>,
+}
+
+/// How many names [`SeenNames`] compares one by one before it switches to hashing.
+const FEW_ATTRIBUTES: usize = 16;
+
+impl<'a> SeenNames<'a> {
+    fn clear(&mut self) {
+        self.few.clear();
+        // A new map rather than `clear()`, which takes time in proportion to the capacity: one
+        // huge element must not slow down every element after it.
+        if self.many.capacity() > 0 {
+            self.many = HashMap::new();
+        }
+    }
+
+    /// Records the name `key` at `offset`; returns the offset of the earlier attribute of the
+    /// same name, if any.
+    fn insert(&mut self, key: &'a [u8], offset: usize) -> Option<usize> {
+        if self.many.is_empty() {
+            if let Some(&(_, previous)) = self.few.iter().find(|(seen, _)| *seen == key) {
+                return Some(previous);
+            }
+            if self.few.len() < FEW_ATTRIBUTES {
+                self.few.push((key, offset));
+                return None;
+            }
+            self.many.extend(self.few.drain(..));
+        }
+        match self.many.entry(key) {
+            Entry::Occupied(earlier) => Some(*earlier.get()),
+            Entry::Vacant(slot) => {
+                slot.insert(offset);
+                None
+            }
+        }
+    }
+}
+
+/// Whether the conversion reads a `child` element of a `parent` element. Only these (and the
+/// root) are kept in the tree. Lists every parent/child pair that [`read_model_description`] and
+/// its helpers look at; the pairs form no cycle, so kept elements nest at most five deep.
+fn is_read_element(parent: &str, child: &str) -> bool {
+    match parent {
+        "fmiModelDescription" => matches!(
+            child,
+            "CoSimulation"
+                | "ModelExchange"
+                | "UnitDefinitions"
+                | "TypeDefinitions"
+                | "LogCategories"
+                | "DefaultExperiment"
+                | "ModelVariables"
+                | "ModelStructure"
+        ),
+        "CoSimulation" => child == "SourceFiles",
+        "SourceFiles" => child == "File",
+        "UnitDefinitions" => child == "Unit",
+        "Unit" => matches!(child, "BaseUnit" | "DisplayUnit"),
+        "TypeDefinitions" => child == "SimpleType",
+        "SimpleType" | "ScalarVariable" => TYPE_ELEMENTS.contains(&child),
+        "Enumeration" => child == "Item",
+        "LogCategories" => child == "Category",
+        "ModelVariables" => child == "ScalarVariable",
+        "ModelStructure" => matches!(child, "Outputs" | "Derivatives" | "InitialUnknowns"),
+        "Outputs" | "Derivatives" | "InitialUnknowns" => child == "Unknown",
+        _ => false,
+    }
+}
+
+/// Every attribute name the conversion reads (of any element): only these are kept in the tree.
+/// A unit test checks that every name the conversion asks for is listed.
+const READ_ATTRIBUTES: [&str; 56] = [
+    "A",
+    "K",
+    "author",
+    "canBeInstantiatedOnlyOncePerProcess",
+    "canGetAndSetFMUstate",
+    "canHandleMultipleSetPerTimeInstant",
+    "canHandleVariableCommunicationStepSize",
+    "canInterpolateInputs",
+    "canNotUseMemoryManagementFunctions",
+    "canRunAsynchronuously",
+    "canSerializeFMUstate",
+    "causality",
+    "cd",
+    "copyright",
+    "declaredType",
+    "dependencies",
+    "dependenciesKind",
+    "derivative",
+    "description",
+    "displayUnit",
+    "factor",
+    "fmiVersion",
+    "generationDateAndTime",
+    "generationTool",
+    "guid",
+    "index",
+    "initial",
+    "kg",
+    "license",
+    "m",
+    "max",
+    "maxOutputDerivativeOrder",
+    "min",
+    "modelIdentifier",
+    "modelName",
+    "mol",
+    "name",
+    "needsExecutionTool",
+    "nominal",
+    "numberOfEventIndicators",
+    "offset",
+    "providesDirectionalDerivative",
+    "quantity",
+    "rad",
+    "s",
+    "start",
+    "startTime",
+    "stepSize",
+    "stopTime",
+    "tolerance",
+    "unit",
+    "value",
+    "valueReference",
+    "variability",
+    "variableNamingConvention",
+    "version",
+];
+
+fn read_attribute_name(key: &[u8]) -> Option<&'static str> {
+    READ_ATTRIBUTES
+        .into_iter()
+        .find(|name| name.as_bytes() == key)
+}
+
+impl Node<'_> {
+    fn attr(&self, name: &str) -> Option<&Attr<'_>> {
         self.attrs.iter().find(|attr| attr.name == name)
     }
 
-    fn child(&self, name: &str) -> Option<&Node> {
+    fn child(&self, name: &str) -> Option<&Node<'_>> {
         self.children.iter().find(|child| child.name == name)
     }
 
-    fn children_named<'a>(&'a self, name: &'a str) -> impl Iterator<Item = &'a Node> + 'a {
+    fn children_named<'n>(&'n self, name: &'n str) -> impl Iterator<Item = &'n Node<'n>> + 'n {
         self.children.iter().filter(move |child| child.name == name)
     }
 
@@ -271,7 +511,7 @@ impl Node {
     }
 
     fn string(&self, name: &str) -> Option<String> {
-        self.attr(name).map(|attr| attr.value.clone())
+        self.attr(name).map(|attr| attr.value.as_ref().to_owned())
     }
 
     fn required_string(&self, name: &'static str) -> Result<String, ReadError> {
@@ -299,7 +539,7 @@ impl Node {
                 attr.line,
                 ReadErrorKind::InvalidAttribute {
                     attribute: name,
-                    value: attr.value.clone(),
+                    value: attr.value.as_ref().to_owned(),
                     expected,
                 },
             )),
@@ -364,7 +604,7 @@ fn read_model_description(root: &Node) -> Result<ModelDescription, ReadError> {
             Some(root.line),
             None,
             ReadErrorKind::WrongRoot {
-                found: root.name.clone(),
+                found: root.name.to_owned(),
             },
         ));
     }
@@ -510,10 +750,10 @@ fn read_base_unit(base: &Node) -> Result<BaseUnit, ReadError> {
 }
 
 /// The first child that is a type element (`<Real>`, ...), skipping annotations and the like.
-fn type_element(node: &Node) -> Result<&Node, ReadError> {
+fn type_element<'n>(node: &'n Node<'n>) -> Result<&'n Node<'n>, ReadError> {
     node.children
         .iter()
-        .find(|child| TYPE_ELEMENTS.contains(&child.name.as_str()))
+        .find(|child| TYPE_ELEMENTS.contains(&child.name))
         .ok_or_else(|| {
             node.error(
                 node.line,
@@ -536,7 +776,7 @@ fn read_simple_type(node: &Node) -> Result<SimpleType, ReadError> {
 }
 
 fn read_simple_type_kind(element: &Node) -> Result<SimpleTypeKind, ReadError> {
-    Ok(match element.name.as_str() {
+    Ok(match element.name {
         "Real" => SimpleTypeKind::Real {
             quantity: element.string("quantity"),
             unit: element.string("unit"),
@@ -623,7 +863,7 @@ fn read_scalar_variable(node: &Node) -> Result<ScalarVariable, ReadError> {
 }
 
 fn read_variable_kind(element: &Node) -> Result<VariableKind, ReadError> {
-    Ok(match element.name.as_str() {
+    Ok(match element.name {
         "Real" => VariableKind::Real {
             declared_type: element.string("declaredType"),
             quantity: element.string("quantity"),
@@ -695,15 +935,144 @@ mod tests {
     use super::*;
 
     #[test]
-    fn attribute_offsets_find_each_name_even_with_tricky_values() {
-        let tag = br#"ScalarVariable name="a b=c" valueReference = '1'
-            description="x=&quot;y&quot;"/"#;
-        let offsets = attribute_offsets(tag);
-        let names: Vec<&[u8]> = offsets
+    fn attribute_lines_and_positions_come_from_the_document_even_with_tricky_values() {
+        let xml = "<fmiModelDescription fmiVersion=\"2.0\"\n  modelName=\"a b=c\" guid = '1'\n  description=\"x=&quot;y&quot;\"/>";
+        let root = parse_tree(xml).unwrap();
+        let lines: Vec<(&str, u32, &str)> = root
+            .attrs
             .iter()
-            .map(|&offset| &tag[offset..offset + 4])
+            .map(|attr| (attr.name, attr.line, attr.value.as_ref()))
             .collect();
-        assert_eq!(names, vec![&b"name"[..], b"valu", b"desc"]);
+        assert_eq!(
+            lines,
+            [
+                ("fmiVersion", 1, "2.0"),
+                ("modelName", 2, "a b=c"),
+                ("guid", 2, "1"),
+                ("description", 3, "x=\"y\"")
+            ]
+        );
+        // Values without entities borrow the document.
+        assert!(matches!(root.attrs[1].value, Cow::Borrowed(_)));
+    }
+
+    #[test]
+    fn offsets_of_parts_only() {
+        let whole = b"name a=\"1\"";
+        assert_eq!(offset_in(whole, &whole[5..6]), Some(5));
+        assert_eq!(offset_in(whole, &whole[..]), Some(0));
+        assert_eq!(offset_in(&whole[5..], &whole[..4]), None);
+        assert_eq!(offset_in(&whole[..4], &whole[2..6]), None);
+    }
+
+    #[test]
+    fn seen_names_find_duplicates_before_and_after_switching_to_hashing() {
+        let names: Vec<String> = (0..100).map(|i| format!("a{i}")).collect();
+        let mut seen = SeenNames::default();
+        for (offset, name) in names.iter().enumerate() {
+            assert_eq!(seen.insert(name.as_bytes(), offset), None);
+        }
+        assert!(!seen.many.is_empty());
+        // The earliest offset is reported, for a name from the list part and from the map part.
+        assert_eq!(seen.insert(b"a3", 1000), Some(3));
+        assert_eq!(seen.insert(b"a90", 1001), Some(90));
+        seen.clear();
+        assert_eq!(seen.many.capacity(), 0);
+        assert_eq!(seen.insert(b"a3", 7), None);
+        assert_eq!(seen.insert(b"a3", 8), Some(7));
+    }
+
+    /// Every attribute name the conversion asks a node for (a string literal right after `.attr(`,
+    /// `.string(`, `.u32(`, ... in this file) is in `READ_ATTRIBUTES`: a name missing there would
+    /// silently read as absent.
+    #[test]
+    fn every_attribute_the_conversion_reads_is_kept() {
+        let source = include_str!("read.rs");
+        let conversion = &source[source.find("fn read_model_description").unwrap()
+            ..source.find("#[cfg(test)]").unwrap()];
+        let accessors = [
+            ".attr(",
+            ".string(",
+            ".required_string(",
+            ".u32(",
+            ".i32(",
+            ".f64(",
+            ".bool(",
+            ".flag(",
+            ".parsed(",
+            ".required_parsed(",
+        ];
+        let mut asked = Vec::new();
+        for accessor in accessors {
+            for (at, _) in conversion.match_indices(accessor) {
+                let rest = conversion[at + accessor.len()..].trim_start();
+                if let Some(literal) = rest.strip_prefix('"') {
+                    asked.push(&literal[..literal.find('"').unwrap()]);
+                }
+            }
+        }
+        assert!(asked.len() > 50, "the scan found only {asked:?}");
+        for name in asked {
+            assert!(
+                READ_ATTRIBUTES.contains(&name),
+                "{name} is read but not kept"
+            );
+        }
+        // And `describe` names elements by these.
+        for name in ["name", "index"] {
+            assert!(READ_ATTRIBUTES.contains(&name));
+        }
+    }
+
+    #[test]
+    fn read_elements_nest_at_most_five_deep() {
+        // From the root, follow every kept child name (all element names the conversion knows).
+        let names = [
+            "fmiModelDescription",
+            "CoSimulation",
+            "ModelExchange",
+            "UnitDefinitions",
+            "TypeDefinitions",
+            "LogCategories",
+            "DefaultExperiment",
+            "ModelVariables",
+            "ModelStructure",
+            "SourceFiles",
+            "File",
+            "Unit",
+            "BaseUnit",
+            "DisplayUnit",
+            "SimpleType",
+            "Real",
+            "Integer",
+            "Boolean",
+            "String",
+            "Enumeration",
+            "Item",
+            "Category",
+            "ScalarVariable",
+            "Outputs",
+            "Derivatives",
+            "InitialUnknowns",
+            "Unknown",
+        ];
+        let mut level = vec!["fmiModelDescription"];
+        let mut depth = 1;
+        while !level.is_empty() {
+            level = level
+                .iter()
+                .flat_map(|&parent| {
+                    names
+                        .into_iter()
+                        .filter(move |&child| is_read_element(parent, child))
+                })
+                .collect();
+            if !level.is_empty() {
+                depth += 1;
+            }
+            assert!(depth <= 5, "kept elements nest deeper: {level:?}");
+        }
+        assert_eq!(depth, 5);
     }
 
     #[test]
