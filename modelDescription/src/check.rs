@@ -175,10 +175,7 @@ impl ModelDescription {
     /// - **Ranges.** min <= max and min <= start <= max, where a variable's own min/max win over
     ///   those of its declared type; an enumeration's start must be one of its items' values.
     pub fn check(&self) -> Vec<Problem> {
-        let mut checker = Checker {
-            model: self,
-            problems: Vec::new(),
-        };
+        let mut checker = Checker::new(self);
         checker.header();
         checker.units();
         checker.types();
@@ -195,6 +192,67 @@ impl ModelDescription {
 struct Checker<'a> {
     model: &'a ModelDescription,
     problems: Vec<Problem>,
+    /// Lookups by name, built once: searching the lists for every variable would make checking
+    /// take time in proportion to variables x types (or units, display units, items). Each keeps
+    /// the first definition of a name, as [`ModelDescription::simple_type`] and
+    /// [`ModelDescription::unit`] find it.
+    types: HashMap<&'a str, &'a SimpleType>,
+    units: HashMap<&'a str, &'a Unit>,
+    /// The names of each unit's display units.
+    display_units: HashMap<&'a str, HashSet<&'a str>>,
+    /// The item values of each enumeration type.
+    enumeration_values: HashMap<&'a str, HashSet<i32>>,
+}
+
+impl<'a> Checker<'a> {
+    fn new(model: &'a ModelDescription) -> Self {
+        let mut types = HashMap::new();
+        for simple_type in &model.type_definitions {
+            types
+                .entry(simple_type.name.as_str())
+                .or_insert(simple_type);
+        }
+        let mut units = HashMap::new();
+        for unit in &model.unit_definitions {
+            units.entry(unit.name.as_str()).or_insert(unit);
+        }
+        let display_units = units
+            .iter()
+            .map(|(&name, unit)| {
+                let names = unit
+                    .display_units
+                    .iter()
+                    .map(|display| display.name.as_str())
+                    .collect();
+                (name, names)
+            })
+            .collect();
+        let enumeration_values = types
+            .iter()
+            .filter_map(|(&name, simple_type)| match &simple_type.kind {
+                SimpleTypeKind::Enumeration { items, .. } => {
+                    Some((name, items.iter().map(|item| item.value).collect()))
+                }
+                _ => None,
+            })
+            .collect();
+        Checker {
+            model,
+            problems: Vec::new(),
+            types,
+            units,
+            display_units,
+            enumeration_values,
+        }
+    }
+
+    fn simple_type(&self, name: &str) -> Option<&'a SimpleType> {
+        self.types.get(name).copied()
+    }
+
+    fn unit(&self, name: &str) -> Option<&'a Unit> {
+        self.units.get(name).copied()
+    }
 }
 
 fn variable_location(position: usize, variable: &ScalarVariable) -> String {
@@ -395,7 +453,7 @@ impl Checker<'_> {
     /// must be one of the unit's.
     fn unit_use(&mut self, location: &str, unit: Option<&str>, display_unit: Option<&str>) {
         if let Some(unit) = unit
-            && self.model.unit(unit).is_none()
+            && self.unit(unit).is_none()
         {
             self.report(
                 Rule::UndefinedUnit,
@@ -704,7 +762,7 @@ impl Checker<'_> {
         let Some(name) = variable.kind.declared_type() else {
             return;
         };
-        let Some(simple_type) = self.model.simple_type(name) else {
+        let Some(simple_type) = self.simple_type(name) else {
             self.report(
                 Rule::DeclaredType,
                 here,
@@ -732,7 +790,7 @@ impl Checker<'_> {
         let declared = variable
             .kind
             .declared_type()
-            .and_then(|name| model.simple_type(name))
+            .and_then(|name| self.simple_type(name))
             .map(|simple_type| &simple_type.kind);
         match &variable.kind {
             VariableKind::Real {
@@ -762,7 +820,7 @@ impl Checker<'_> {
                 // The type's own unit and display unit are checked with the type; here what the
                 // variable adds or overrides.
                 if let Some(unit) = unit
-                    && model.unit(unit).is_none()
+                    && self.unit(unit).is_none()
                 {
                     self.report(
                         Rule::UndefinedUnit,
@@ -817,9 +875,9 @@ impl Checker<'_> {
             } => {
                 let as_real = |value: Option<i32>| value.map(f64::from);
                 self.range(here, as_real(*min), as_real(*max), as_real(*start));
-                if let (Some(start), Some(SimpleTypeKind::Enumeration { items, .. })) =
-                    (start, declared)
-                    && !items.iter().any(|item| item.value == *start)
+                if let (Some(start), Some(type_name)) = (start, variable.kind.declared_type())
+                    && let Some(values) = self.enumeration_values.get(type_name)
+                    && !values.contains(start)
                 {
                     self.report(
                         Rule::Range,
@@ -847,11 +905,8 @@ impl Checker<'_> {
                 format!("displayUnit \"{display_unit}\" is given without a unit"),
             ),
             Some(unit) => {
-                if let Some(defined) = self.model.unit(unit)
-                    && !defined
-                        .display_units
-                        .iter()
-                        .any(|display| display.name == display_unit)
+                if let Some(defined) = self.display_units.get(unit)
+                    && !defined.contains(display_unit)
                 {
                     self.report(
                         Rule::UndefinedDisplayUnit,
