@@ -160,8 +160,11 @@ impl ModelDescription {
     /// - **Aliases.** Variables with the same value reference and base type are an alias set
     ///   (FMI 2.0 section 2.2.7). A set is accepted when its members have the same type element
     ///   (and the same declared type for Enumerations), the same variability, at most one of them
-    ///   is settable (causality input or parameter), and at most one has a start value unless
-    ///   they are constants. Anything else is [`Rule::DuplicateValueReference`].
+    ///   is settable (causality input or parameter), it does not hold both an input and an output,
+    ///   and at most one has a start value unless they are constants. Anything else is
+    ///   [`Rule::DuplicateValueReference`]. (An input is set by the importer, an output is
+    ///   computed by the FMU from its inputs and states, section 2.2.7: one value cannot be both,
+    ///   and an importer that connected such an output would read back what it set.)
     /// - **Units.** Every unit used (by a Real variable, directly or through its declared type,
     ///   and by Real types) must be defined in `<UnitDefinitions>`, even when that list is empty.
     /// - **Dependencies.** In `<Outputs>` and `<Derivatives>` an unknown may depend on inputs,
@@ -969,6 +972,8 @@ impl Checker<'_> {
             };
             let mut settable_seen = settable(first).then_some(first_position);
             let mut start_seen = first.has_start().then_some(first_position);
+            let mut input_seen = (first.causality == Causality::Input).then_some(first_position);
+            let mut output_seen = (first.causality == Causality::Output).then_some(first_position);
             for &position in &members[1..] {
                 let variable = &variables[position];
                 let here = variable_location(position, variable);
@@ -982,6 +987,11 @@ impl Checker<'_> {
                 let same_kind = variable.kind.element_name() == first.kind.element_name()
                     && (!matches!(variable.kind, VariableKind::Enumeration { .. })
                         || variable.kind.declared_type() == first.kind.declared_type());
+                let other_end = match variable.causality {
+                    Causality::Input => output_seen,
+                    Causality::Output => input_seen,
+                    _ => None,
+                };
                 let other_settable = settable_seen.filter(|_| settable(variable));
                 let other_start = start_seen.filter(|_| {
                     variable.has_start() && variable.variability != Variability::Constant
@@ -996,6 +1006,11 @@ impl Checker<'_> {
                     Some(format!(
                         "{with}but a different variability ({} vs {})",
                         variable.variability, first.variability
+                    ))
+                } else if let Some(other) = other_end {
+                    Some(format!(
+                        "{with}and it is an {} while \"{}\" is an {} (an input is set by the importer, an output computed by the FMU: they cannot share one value)",
+                        variable.causality, variables[other].name, variables[other].causality
                     ))
                 } else if let Some(other) = other_settable {
                     Some(format!(
@@ -1015,6 +1030,11 @@ impl Checker<'_> {
                     None => {
                         if settable(variable) {
                             settable_seen = Some(position);
+                        }
+                        match variable.causality {
+                            Causality::Input => input_seen = input_seen.or(Some(position)),
+                            Causality::Output => output_seen = output_seen.or(Some(position)),
+                            _ => {}
                         }
                         if variable.has_start() {
                             start_seen = start_seen.or(Some(position));

@@ -654,6 +654,124 @@ fn unknown_indices() {
 }
 
 #[test]
+fn an_input_and_an_output_cannot_be_aliases() {
+    // y_phi (output) takes the value reference of u1 (input): same base type and type element,
+    // same variability, one settable, one start value; only the input/output pair is wrong.
+    let problems = only(Rule::DuplicateValueReference, |md| {
+        var(md, Y_PHI).value_reference = 1
+    });
+    assert_eq!(
+        message_of(&problems),
+        "ScalarVariable \"y_phi\" (index 12): it has the Real value reference 1 of \"u1\" (index 2), and it is an output while \"u1\" is an input (an input is set by the importer, an output computed by the FMU: they cannot share one value)"
+    );
+    // Either order: an input after the output (a new last variable, on y_phi's reference).
+    let problems = only(Rule::DuplicateValueReference, |md| {
+        let mut input = md.model_variables[U1 as usize - 1].clone();
+        input.name = "u3".to_owned();
+        input.value_reference = 12;
+        md.model_variables.push(input);
+    });
+    assert!(
+        message_of(&problems).contains("it is an input while \"y_phi\" is an output"),
+        "{}",
+        message_of(&problems)
+    );
+    // A local alias of an input is fine (Modelica tools write them for `Real x = u;`).
+    let mut md = rich_example();
+    let mut copy = md.model_variables[U1 as usize - 1].clone();
+    copy.name = "u1_copy".to_owned();
+    copy.causality = Causality::Local;
+    if let VariableKind::Real { start, .. } = &mut copy.kind {
+        *start = None;
+    }
+    md.model_variables.push(copy);
+    assert!(md.check().is_empty(), "{}", listing(&md.check()));
+}
+
+#[test]
+fn unknown_indices_at_the_ends_of_u32_read_and_are_reported() {
+    // 0 and 2^32-1 are valid unsigned integers for the reader, out of range for the check.
+    let xml = rich_example()
+        .to_xml()
+        .replacen("<Unknown index=\"12\"", "<Unknown index=\"0\"", 1)
+        .replacen("<Unknown index=\"13\"", "<Unknown index=\"4294967295\"", 1);
+    let md = ModelDescription::from_xml(&xml).unwrap();
+    let problems = md.check();
+    let out_of_range: Vec<String> = problems
+        .iter()
+        .filter(|problem| problem.rule == Rule::UnknownIndex)
+        .map(ToString::to_string)
+        .collect();
+    assert_eq!(
+        out_of_range,
+        [
+            "ModelStructure/Outputs/Unknown index=0: index 0 is not the index of a variable (1 to 18)",
+            "ModelStructure/Outputs/Unknown index=4294967295: index 4294967295 is not the index of a variable (1 to 18)",
+        ]
+    );
+    // And the outputs they replaced are now missing from <Outputs>.
+    assert!(rules(&problems).contains(&Rule::Outputs));
+    // A dependency of 2^32-1 too.
+    let problems = only(Rule::DependencyIndex, |md| {
+        md.model_structure.outputs[0].dependencies = Some(vec![u32::MAX])
+    });
+    assert!(message_of(&problems).contains("dependency 4294967295 is not the index"));
+    // One more does not fit a u32: a read error, not a wrapped index.
+    let xml = rich_example().to_xml().replacen(
+        "<Unknown index=\"12\"",
+        "<Unknown index=\"4294967296\"",
+        1,
+    );
+    let error = ModelDescription::from_xml(&xml).unwrap_err();
+    assert!(
+        error
+            .to_string()
+            .contains("index=\"4294967296\" is not an unsigned integer"),
+        "{error}"
+    );
+}
+
+/// The importer's one call: `check()` returns every problem at once, not the first.
+#[test]
+fn one_check_reports_every_problem_of_a_description() {
+    let mut md = rich_example();
+    var(&mut md, SATURATED).name = "time".to_owned();
+    *real_kind(&mut md, Y_PHI).declared_type = Some("Undefined".to_owned());
+    var(&mut md, Y_OMEGA).value_reference = 1;
+    md.model_structure.derivatives.push(Unknown {
+        index: 0,
+        ..Unknown::default()
+    });
+    md.model_structure.derivatives.push(Unknown {
+        index: u32::MAX,
+        ..Unknown::default()
+    });
+    let problems = md.check();
+    let found = rules(&problems);
+    for rule in [
+        Rule::DuplicateVariableName,
+        Rule::DeclaredType,
+        Rule::DuplicateValueReference,
+        Rule::UnknownIndex,
+    ] {
+        assert!(
+            found.contains(&rule),
+            "{rule:?} missing:\n{}",
+            listing(&problems)
+        );
+    }
+    assert_eq!(
+        problems
+            .iter()
+            .filter(|problem| problem.rule == Rule::UnknownIndex)
+            .count(),
+        2,
+        "{}",
+        listing(&problems)
+    );
+}
+
+#[test]
 fn outputs_are_listed_exactly_once() {
     let problems = only(Rule::Outputs, |md| {
         md.model_structure
