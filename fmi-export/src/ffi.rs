@@ -2,7 +2,8 @@
 //! for one model type and exports it under its standard name.
 //!
 //! Every function that takes an instance goes through [`guard`], the one place that
-//! 1. checks the instance pointer (NULL, or not one of ours: `fmi2Error`),
+//! 1. checks the instance pointer (NULL, misaligned, or not an instance of this model:
+//!    `fmi2Error`; see [`Handle`]),
 //! 2. checks the call against the state machine's table ([`Call::allowed_states`]),
 //! 3. catches panics (a panic never crosses the C ABI: it becomes `fmi2Fatal`),
 //! 4. turns an error into its status, a message through the host's logger and the standard's
@@ -11,6 +12,13 @@
 //! Pointer arguments are turned into slices by [`slice_in`]/[`slice_out`], which reject NULL
 //! when elements are expected. This is the only module (with the logger call in
 //! [`crate::logging`]) that contains `unsafe`.
+//!
+//! Every function here that takes an `fmi2Component` is an `unsafe fn`: its contract is the FMI
+//! 2.0 one, that the component is NULL or was returned by an `fmi2Instantiate` and not freed
+//! since. A component of another FMU (or of another model in this library) is refused by
+//! reading its first word only; a freed component is the host's undefined behaviour (the FMI
+//! standard forbids any call with it), which the export layer narrows to one read of the first
+//! word of the freed block: its tag is cleared before the block is freed.
 
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -25,14 +33,49 @@ use crate::model::Model;
 use crate::snapshot::Snapshot;
 use crate::state_machine::{Call, MachineState};
 
-/// Marks a live instance of ours; a pointer whose target lacks it is refused.
-const HANDLE_TAG: u64 = 0x4649_5343_4531_3530;
-
-/// What an `fmi2Component` points to.
+/// What an `fmi2Component` points to. `repr(C)` keeps the tag the block's first word: checking a
+/// component reads 8 bytes, which any instance of any FMU has, wherever this model's own fields
+/// lie.
+#[repr(C)]
 struct Handle<M: Model> {
+    /// [`handle_tag::<M>()`](handle_tag) while the instance lives; 0 from just before it is
+    /// freed.
     tag: u64,
     guid: String,
     instance: Instance<M>,
+}
+
+const FNV_PRIME: u64 = 0x0000_0100_0000_01b3;
+
+const fn fnv1a64_from(mut hash: u64, bytes: &[u8]) -> u64 {
+    let mut i = 0;
+    while i < bytes.len() {
+        hash ^= bytes[i] as u64;
+        hash = hash.wrapping_mul(FNV_PRIME);
+        i += 1;
+    }
+    hash
+}
+
+/// FNV-1a of a string naming this use, so that no other FNV hash of the same bytes is a tag.
+const TAG_SEED: u64 = fnv1a64_from(0xcbf2_9ce4_8422_2325, b"fmi-export instance handle");
+
+/// The tag of a live instance of model `M`: a hash of the model identifier and version and of
+/// the instance block's size and the number of variables, so that each model (and each build of a
+/// model whose layout differs in size) has its own. Never 0, the value of a freed block's tag.
+/// A handful of multiplications per call, and no allocation.
+fn handle_tag<M: Model>() -> u64 {
+    let declaration = M::declaration();
+    let mut hash = fnv1a64_from(TAG_SEED, declaration.model_identifier.as_bytes());
+    hash = fnv1a64_from(hash, declaration.version.as_bytes());
+    let shape = [
+        size_of::<Handle<M>>() as u64,
+        declaration.variables.len() as u64,
+    ];
+    for word in shape {
+        hash = (hash ^ word).wrapping_mul(FNV_PRIME);
+    }
+    hash | 1
 }
 
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
@@ -43,28 +86,36 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic payload".to_string())
 }
 
-/// The handle behind `c`, if `c` is one of ours.
+/// The handle behind `c`, if `c` is a live instance of model `M`: NULL, a misaligned pointer and
+/// a block whose first word is not `M`'s tag are refused, having read only that word.
 ///
 /// # Safety
-/// `c` must be NULL or a pointer returned by our `fmi2Instantiate` and not yet freed.
+/// `c` must be NULL or an `fmi2Component` returned by some FMU's `fmi2Instantiate` (of this
+/// library or another) and not freed: if aligned for a `Handle`, its first 8 bytes are readable.
 unsafe fn handle_of<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Handle<M>> {
-    if c.is_null() {
+    let handle = c.cast::<Handle<M>>();
+    if handle.is_null() || !handle.is_aligned() {
         return None;
     }
-    // SAFETY: per this function's contract `c` came from `Box::into_raw(Box<Handle<M>>)`; the tag
-    // check catches a pointer of another FMU type or a freed one whose memory was reused.
-    let handle = unsafe { &mut *(c as *mut Handle<M>) };
-    (handle.tag == HANDLE_TAG).then_some(handle)
+    // SAFETY: non-NULL and aligned; per this function's contract the first word is readable.
+    // Only that word is read (`tag` is the first field of the `repr(C)` Handle).
+    let tag = unsafe { c.cast::<u64>().read() };
+    if tag != handle_tag::<M>() {
+        return None;
+    }
+    // SAFETY: the tag is that of a live Handle<M> (set by `instantiate` on a block from
+    // Box::into_raw, cleared by `free_instance` before the block is freed), so `c` is one.
+    Some(unsafe { &mut *handle })
 }
 
-/// The one guard every instance function goes through (see the module docs).
+/// The one guard every instance function goes through (see the module docs). `handle` is what
+/// [`handle_of`] found behind the host's component.
 fn guard<M: Model>(
-    c: fmi2Component,
+    handle: Option<&mut Handle<M>>,
     call: Call,
     body: impl FnOnce(&mut Handle<M>) -> CallResult,
 ) -> fmi2Status {
-    // SAFETY: the host passes what fmi2Instantiate returned (the FMI contract); NULL is handled.
-    let Some(handle) = (unsafe { handle_of::<M>(c) }) else {
+    let Some(handle) = handle else {
         return fmi2Status::Error;
     };
     let state = handle.instance.state;
@@ -89,11 +140,7 @@ fn guard<M: Model>(
         handle.instance.state = MachineState::Error;
         return fmi2Status::Error;
     }
-    let outcome = catch_unwind(AssertUnwindSafe(|| body(handle)));
-    // SAFETY: as above; the closure's borrow has ended.
-    let Some(handle) = (unsafe { handle_of::<M>(c) }) else {
-        return fmi2Status::Fatal;
-    };
+    let outcome = catch_unwind(AssertUnwindSafe(|| body(&mut *handle)));
     let instance = &mut handle.instance;
     match outcome {
         Ok(Ok(())) => {
@@ -255,7 +302,7 @@ pub unsafe fn instantiate<M: Model>(
             }
         }
         let handle = Box::new(Handle {
-            tag: HANDLE_TAG,
+            tag: handle_tag::<M>(),
             guid: expected,
             instance: Instance::<M>::new(logger),
         });
@@ -265,23 +312,27 @@ pub unsafe fn instantiate<M: Model>(
 }
 
 /// `fmi2FreeInstance`: allowed in every state, `fatal` included (freeing memory is always safe
-/// for this FMU); frees the FMU states the host did not free.
+/// for this FMU); frees the FMU states the host did not free. A component that is not a live
+/// instance of this model is left alone.
 ///
 /// # Safety
-/// `c` must be NULL or an instance of this FMU not yet freed.
+/// `c` must be NULL or a component not yet freed (see [`handle_of`]).
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
     let _ = catch_unwind(|| {
-        // SAFETY: NULL or our live instance, per this function's contract.
+        // SAFETY: NULL or a live component, per this function's contract.
         if let Some(handle) = unsafe { handle_of::<M>(c) } {
             for &address in &handle.instance.fmu_states {
                 // SAFETY: every registered address came from Box::into_raw(Box<Snapshot<M>>) and
                 // is removed from the list when freed, so each is freed exactly once.
                 drop(unsafe { Box::from_raw(address as *mut Snapshot<M>) });
             }
+            // A call with the freed component is the host's undefined behaviour; clearing the tag
+            // makes one that reads the freed block's first word (while the allocator has not
+            // reused it) refuse the call instead of using the freed instance.
             handle.tag = 0;
-            // SAFETY: c came from Box::into_raw in instantiate; the tag is cleared first so a
-            // dangling use is refused while the allocator has not reused the memory.
-            drop(unsafe { Box::from_raw(c as *mut Handle<M>) });
+            // SAFETY: c came from Box::into_raw in instantiate (its tag said so) and is freed
+            // once: its tag no longer matches.
+            drop(unsafe { Box::from_raw(c.cast::<Handle<M>>()) });
         }
     });
 }
@@ -289,14 +340,17 @@ pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
 // ---- instance functions ----------------------------------------------------------------------
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn set_debug_logging<M: Model>(
     c: fmi2Component,
     logging_on: fmi2Boolean,
     n_categories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    guard::<M>(c, Call::SetDebugLogging, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::SetDebugLogging, |h| {
         // SAFETY: the host promises n_categories strings.
         let names = unsafe { slice_in(categories, n_categories, "categories") }?;
         let mut chosen = Vec::with_capacity(names.len());
@@ -323,7 +377,9 @@ pub unsafe fn set_debug_logging<M: Model>(
     })
 }
 
-pub fn setup_experiment<M: Model>(
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn setup_experiment<M: Model>(
     c: fmi2Component,
     _tolerance_defined: fmi2Boolean,
     _tolerance: fmi2Real,
@@ -331,41 +387,62 @@ pub fn setup_experiment<M: Model>(
     stop_time_defined: fmi2Boolean,
     stop_time: fmi2Real,
 ) -> fmi2Status {
-    guard::<M>(c, Call::SetupExperiment, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::SetupExperiment, |h| {
         let stop = (stop_time_defined != fmi2False).then_some(stop_time);
         h.instance.setup_experiment(start_time, stop)
     })
 }
 
-pub fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    guard::<M>(c, Call::EnterInitializationMode, |h| {
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::EnterInitializationMode, |h| {
         h.instance.enter_initialization_mode()
     })
 }
 
-pub fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
-    guard::<M>(c, Call::ExitInitializationMode, |h| {
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::ExitInitializationMode, |h| {
         h.instance.exit_initialization_mode()
     })
 }
 
-pub fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
-    guard::<M>(c, Call::Terminate, |h| h.instance.terminate())
-}
-
-pub fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
-    guard::<M>(c, Call::Reset, |h| h.instance.reset())
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::Terminate, |h| h.instance.terminate())
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::Reset, |h| h.instance.reset())
+}
+
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn get_real<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    guard::<M>(c, Call::GetReal, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::GetReal, |h| {
         // SAFETY: the host promises nvr elements behind each pointer.
         let (vrs, out) = unsafe { (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?) };
         h.instance.get_real(vrs, out)
@@ -373,14 +450,17 @@ pub unsafe fn get_real<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn get_integer<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    guard::<M>(c, Call::GetInteger, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::GetInteger, |h| {
         // SAFETY: the host promises nvr elements behind each pointer.
         let (vrs, out) = unsafe { (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?) };
         h.instance.get_integer(vrs, out)
@@ -388,14 +468,17 @@ pub unsafe fn get_integer<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn get_boolean<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    guard::<M>(c, Call::GetBoolean, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::GetBoolean, |h| {
         // SAFETY: the host promises nvr elements behind each pointer.
         let (vrs, out) = unsafe { (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?) };
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
@@ -408,14 +491,17 @@ pub unsafe fn get_boolean<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn get_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    guard::<M>(c, Call::GetString, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::GetString, |h| {
         // SAFETY: the host promises nvr elements behind each pointer.
         let (vrs, _out) = unsafe { (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?) };
         match vrs.first() {
@@ -426,14 +512,17 @@ pub unsafe fn get_string<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn set_real<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    guard::<M>(c, Call::SetReal, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::SetReal, |h| {
         // SAFETY: the host promises nvr elements behind each pointer.
         let (vrs, values) = unsafe { (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?) };
         h.instance.set_real(vrs, values)
@@ -441,14 +530,17 @@ pub unsafe fn set_real<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn set_integer<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    guard::<M>(c, Call::SetInteger, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::SetInteger, |h| {
         // SAFETY: the host promises nvr elements behind each pointer.
         let (vrs, values) = unsafe { (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?) };
         h.instance.set_integer(vrs, values)
@@ -456,14 +548,17 @@ pub unsafe fn set_integer<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn set_boolean<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    guard::<M>(c, Call::SetBoolean, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::SetBoolean, |h| {
         // SAFETY: the host promises nvr elements behind each pointer.
         let (vrs, values) = unsafe { (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?) };
         let values: Vec<bool> = values.iter().map(|&b| b != fmi2False).collect();
@@ -472,14 +567,17 @@ pub unsafe fn set_boolean<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn set_string<M: Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    guard::<M>(c, Call::SetString, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::SetString, |h| {
         // SAFETY: the host promises nvr elements behind each pointer.
         let (vrs, _values) = unsafe { (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?) };
         match vrs.first() {
@@ -522,9 +620,12 @@ fn store<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    guard::<M>(c, Call::GetFmuState, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::GetFmuState, |h| {
         // SAFETY: NULL or a writable fmi2FMUstate slot.
         let slot = unsafe { out_ref(state, "FMUstate") }?;
         let snapshot = h.instance.snapshot();
@@ -532,8 +633,12 @@ pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate
     })
 }
 
-pub fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    guard::<M>(c, Call::SetFmuState, |h| {
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::SetFmuState, |h| {
         let snapshot = registered(h, state)?.clone();
         h.instance.restore(&snapshot);
         Ok(())
@@ -541,9 +646,12 @@ pub fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Sta
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    guard::<M>(c, Call::FreeFmuState, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::FreeFmuState, |h| {
         // SAFETY: NULL or a writable fmi2FMUstate slot.
         let slot = unsafe { out_ref(state, "FMUstate") }?;
         if slot.is_null() {
@@ -560,13 +668,16 @@ pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstat
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn serialized_fmu_state_size<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    guard::<M>(c, Call::SerializedFmuStateSize, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::SerializedFmuStateSize, |h| {
         // SAFETY: NULL or a writable size_t.
         let size = unsafe { out_ref(size, "size") }?;
         *size = registered(h, state)?.serialize(&h.guid).len();
@@ -575,14 +686,17 @@ pub unsafe fn serialized_fmu_state_size<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn serialize_fmu_state<M: Model>(
     c: fmi2Component,
     state: fmi2FMUstate,
     serialized: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    guard::<M>(c, Call::SerializeFmuState, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::SerializeFmuState, |h| {
         let bytes = registered(h, state)?.serialize(&h.guid);
         if bytes.len() != size {
             return Err(CallError::error(format!(
@@ -600,14 +714,17 @@ pub unsafe fn serialize_fmu_state<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn deserialize_fmu_state<M: Model>(
     c: fmi2Component,
     serialized: *const fmi2Byte,
     size: usize,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    guard::<M>(c, Call::DeSerializeFmuState, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::DeSerializeFmuState, |h| {
         // SAFETY: the host promises `size` readable bytes, and a writable state slot.
         let (bytes, slot) = unsafe {
             (
@@ -622,24 +739,36 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 
 // ---- optional functions this export layer does not provide ------------------------------------
 
-pub fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
-    guard::<M>(c, Call::GetDirectionalDerivative, |_| {
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::GetDirectionalDerivative, |_| {
         Err(CallError::error(
             "not provided (providesDirectionalDerivative=\"false\" in the modelDescription)",
         ))
     })
 }
 
-pub fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    guard::<M>(c, Call::SetRealInputDerivatives, |_| {
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn set_real_input_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::SetRealInputDerivatives, |_| {
         Err(CallError::error(
             "not supported (canInterpolateInputs=\"false\"): inputs are held over each step",
         ))
     })
 }
 
-pub fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
-    guard::<M>(c, Call::GetRealOutputDerivatives, |_| {
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::GetRealOutputDerivatives, |_| {
         Err(CallError::error(
             "not supported (maxOutputDerivativeOrder=\"0\")",
         ))
@@ -648,33 +777,44 @@ pub fn get_real_output_derivatives<M: Model>(c: fmi2Component) -> fmi2Status {
 
 // ---- stepping and status ----------------------------------------------------------------------
 
-pub fn do_step<M: Model>(
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn do_step<M: Model>(
     c: fmi2Component,
     current_communication_point: fmi2Real,
     communication_step_size: fmi2Real,
     _no_set_fmu_state_prior_to_current_point: fmi2Boolean,
 ) -> fmi2Status {
-    guard::<M>(c, Call::DoStep, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::DoStep, |h| {
         h.instance
             .do_step(current_communication_point, communication_step_size)
     })
 }
 
-pub fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
     // The table allows it in no state: a synchronous FMU never has a step in progress.
-    guard::<M>(c, Call::CancelStep, |_| Ok(()))
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::CancelStep, |_| Ok(()))
 }
 
 const NO_PENDING: &str = "fmi2DoStep is synchronous and never returns fmi2Pending";
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn get_status<M: Model>(
     c: fmi2Component,
     _kind: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
-    guard::<M>(c, Call::GetStatus, |_| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::GetStatus, |_| {
         // SAFETY: NULL or a writable fmi2Status.
         unsafe { out_ref(value, "value") }?;
         Err(CallError::discard(NO_PENDING))
@@ -682,13 +822,16 @@ pub unsafe fn get_status<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn get_real_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    guard::<M>(c, Call::GetRealStatus, |h| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::GetRealStatus, |h| {
         // SAFETY: NULL or a writable fmi2Real.
         let value = unsafe { out_ref(value, "value") }?;
         if kind != fmi2StatusKind::LastSuccessfulTime {
@@ -703,13 +846,16 @@ pub unsafe fn get_real_status<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn get_integer_status<M: Model>(
     c: fmi2Component,
     _kind: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    guard::<M>(c, Call::GetIntegerStatus, |_| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::GetIntegerStatus, |_| {
         // SAFETY: NULL or a writable fmi2Integer.
         unsafe { out_ref(value, "value") }?;
         Err(CallError::discard("FMI 2.0 defines no Integer status"))
@@ -717,13 +863,16 @@ pub unsafe fn get_integer_status<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn get_boolean_status<M: Model>(
     c: fmi2Component,
     kind: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    guard::<M>(c, Call::GetBooleanStatus, |_| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::GetBooleanStatus, |_| {
         // SAFETY: NULL or a writable fmi2Boolean.
         let value = unsafe { out_ref(value, "value") }?;
         if kind != fmi2StatusKind::Terminated {
@@ -739,13 +888,16 @@ pub unsafe fn get_boolean_status<M: Model>(
 }
 
 /// # Safety
-/// FMI 2.0 pointer contract.
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
 pub unsafe fn get_string_status<M: Model>(
     c: fmi2Component,
     _kind: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    guard::<M>(c, Call::GetStringStatus, |_| {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::GetStringStatus, |_| {
         // SAFETY: NULL or a writable fmi2String.
         unsafe { out_ref(value, "value") }?;
         Err(CallError::discard(NO_PENDING))

@@ -87,7 +87,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::free_instance::<M>(c) }
             }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2SetupExperiment(
+            pub unsafe extern "C" fn fmi2SetupExperiment(
                 c: fmi2Component,
                 tolerance_defined: fmi2Boolean,
                 tolerance: fmi2Real,
@@ -95,30 +95,37 @@ macro_rules! export_fmi2 {
                 stop_time_defined: fmi2Boolean,
                 stop_time: fmi2Real,
             ) -> fmi2Status {
-                ffi::setup_experiment::<M>(
-                    c,
-                    tolerance_defined,
-                    tolerance,
-                    start_time,
-                    stop_time_defined,
-                    stop_time,
-                )
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe {
+                    ffi::setup_experiment::<M>(
+                        c,
+                        tolerance_defined,
+                        tolerance,
+                        start_time,
+                        stop_time_defined,
+                        stop_time,
+                    )
+                }
             }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-                ffi::enter_initialization_mode::<M>(c)
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::enter_initialization_mode::<M>(c) }
             }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-                ffi::exit_initialization_mode::<M>(c)
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::exit_initialization_mode::<M>(c) }
             }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-                ffi::terminate::<M>(c)
+            pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::terminate::<M>(c) }
             }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-                ffi::reset::<M>(c)
+            pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::reset::<M>(c) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetReal(
@@ -209,8 +216,12 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::get_fmu_state::<M>(c, state) }
             }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-                ffi::set_fmu_state::<M>(c, state)
+            pub unsafe extern "C" fn fmi2SetFMUstate(
+                c: fmi2Component,
+                state: fmi2FMUstate,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::set_fmu_state::<M>(c, state) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2FreeFMUstate(
@@ -250,7 +261,7 @@ macro_rules! export_fmi2 {
                 unsafe { ffi::deserialize_fmu_state::<M>(c, serialized, size, state) }
             }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2GetDirectionalDerivative(
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
                 c: fmi2Component,
                 _unknowns: *const fmi2ValueReference,
                 _n_unknowns: usize,
@@ -259,45 +270,52 @@ macro_rules! export_fmi2 {
                 _dv_known: *const fmi2Real,
                 _dv_unknown: *mut fmi2Real,
             ) -> fmi2Status {
-                ffi::get_directional_derivative::<M>(c)
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_directional_derivative::<M>(c) }
             }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2SetRealInputDerivatives(
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
                 c: fmi2Component,
                 _vr: *const fmi2ValueReference,
                 _nvr: usize,
                 _order: *const fmi2Integer,
                 _value: *const fmi2Real,
             ) -> fmi2Status {
-                ffi::set_real_input_derivatives::<M>(c)
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::set_real_input_derivatives::<M>(c) }
             }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2GetRealOutputDerivatives(
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
                 c: fmi2Component,
                 _vr: *const fmi2ValueReference,
                 _nvr: usize,
                 _order: *const fmi2Integer,
                 _value: *mut fmi2Real,
             ) -> fmi2Status {
-                ffi::get_real_output_derivatives::<M>(c)
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_real_output_derivatives::<M>(c) }
             }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2DoStep(
+            pub unsafe extern "C" fn fmi2DoStep(
                 c: fmi2Component,
                 current_communication_point: fmi2Real,
                 communication_step_size: fmi2Real,
                 no_set_fmu_state_prior_to_current_point: fmi2Boolean,
             ) -> fmi2Status {
-                ffi::do_step::<M>(
-                    c,
-                    current_communication_point,
-                    communication_step_size,
-                    no_set_fmu_state_prior_to_current_point,
-                )
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe {
+                    ffi::do_step::<M>(
+                        c,
+                        current_communication_point,
+                        communication_step_size,
+                        no_set_fmu_state_prior_to_current_point,
+                    )
+                }
             }
             #[unsafe(no_mangle)]
-            pub extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-                ffi::cancel_step::<M>(c)
+            pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::cancel_step::<M>(c) }
             }
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn fmi2GetStatus(

@@ -62,11 +62,17 @@ fn initialized(stop: Option<f64>) -> fmi2Component {
     let c = instantiate();
     let (defined, stop) = stop.map_or((0, 0.0), |s| (1, s));
     assert_eq!(
-        ffi::setup_experiment::<M>(c, 0, 0.0, 0.0, defined, stop),
+        unsafe { ffi::setup_experiment::<M>(c, 0, 0.0, 0.0, defined, stop) },
         fmi2Status::OK
     );
-    assert_eq!(ffi::enter_initialization_mode::<M>(c), fmi2Status::OK);
-    assert_eq!(ffi::exit_initialization_mode::<M>(c), fmi2Status::OK);
+    assert_eq!(
+        unsafe { ffi::enter_initialization_mode::<M>(c) },
+        fmi2Status::OK
+    );
+    assert_eq!(
+        unsafe { ffi::exit_initialization_mode::<M>(c) },
+        fmi2Status::OK
+    );
     c
 }
 
@@ -116,7 +122,7 @@ fn a_full_run_follows_the_state_machine() {
     assert_eq!(set(c, VR_U, 1.0), fmi2Status::OK);
     let mut t = 0.0;
     for _ in 0..10 {
-        assert_eq!(ffi::do_step::<M>(c, t, 0.1, 1), fmi2Status::OK);
+        assert_eq!(unsafe { ffi::do_step::<M>(c, t, 0.1, 1) }, fmi2Status::OK);
         t += 0.1;
     }
     let expected = 2.0 * (1.0 - (-1.0f64 / 0.5).exp());
@@ -124,8 +130,8 @@ fn a_full_run_follows_the_state_machine() {
     // Direct feedthrough: y_plus_u follows a new input without a step.
     assert_eq!(set(c, VR_U, 3.0), fmi2Status::OK);
     assert!((get(c, VR_Y2) - (get(c, VR_Y) + 3.0)).abs() < 1e-15);
-    assert_eq!(ffi::terminate::<M>(c), fmi2Status::OK);
-    assert_eq!(ffi::reset::<M>(c), fmi2Status::OK);
+    assert_eq!(unsafe { ffi::terminate::<M>(c) }, fmi2Status::OK);
+    assert_eq!(unsafe { ffi::reset::<M>(c) }, fmi2Status::OK);
     free(c);
 }
 
@@ -133,8 +139,14 @@ fn a_full_run_follows_the_state_machine() {
 fn start_values_of_exact_outputs_set_the_initial_state() {
     let c = instantiate();
     assert_eq!(set(c, VR_Y, 0.75), fmi2Status::OK);
-    assert_eq!(ffi::enter_initialization_mode::<M>(c), fmi2Status::OK);
-    assert_eq!(ffi::exit_initialization_mode::<M>(c), fmi2Status::OK);
+    assert_eq!(
+        unsafe { ffi::enter_initialization_mode::<M>(c) },
+        fmi2Status::OK
+    );
+    assert_eq!(
+        unsafe { ffi::exit_initialization_mode::<M>(c) },
+        fmi2Status::OK
+    );
     assert_eq!(get(c, VR_Y), 0.75);
     // ...but not after initialization.
     assert_eq!(set(c, VR_Y, 0.5), fmi2Status::Error);
@@ -147,16 +159,22 @@ fn misuse_is_an_error_and_the_instance_survives() {
     type Misuse = fn(fmi2Component) -> fmi2Status;
     let misuses: [(&str, Misuse); 16] = [
         ("doStep before initialization", |c| {
-            assert_eq!(ffi::reset::<M>(c), fmi2Status::OK);
-            ffi::do_step::<M>(c, 0.0, 0.1, 1)
+            assert_eq!(unsafe { ffi::reset::<M>(c) }, fmi2Status::OK);
+            unsafe { ffi::do_step::<M>(c, 0.0, 0.1, 1) }
         }),
-        ("wrong communication point", |c| {
+        ("wrong communication point", |c| unsafe {
             ffi::do_step::<M>(c, 0.5, 0.1, 1)
         }),
-        ("zero step", |c| ffi::do_step::<M>(c, 0.0, 0.0, 1)),
-        ("negative step", |c| ffi::do_step::<M>(c, 0.0, -0.1, 1)),
-        ("NaN step", |c| ffi::do_step::<M>(c, 0.0, f64::NAN, 1)),
-        ("step past the stop time", |c| {
+        ("zero step", |c| unsafe {
+            ffi::do_step::<M>(c, 0.0, 0.0, 1)
+        }),
+        ("negative step", |c| unsafe {
+            ffi::do_step::<M>(c, 0.0, -0.1, 1)
+        }),
+        ("NaN step", |c| unsafe {
+            ffi::do_step::<M>(c, 0.0, f64::NAN, 1)
+        }),
+        ("step past the stop time", |c| unsafe {
             ffi::do_step::<M>(c, 0.0, 2.0, 1)
         }),
         ("unknown value reference", |c| set(c, 99, 1.0)),
@@ -175,17 +193,17 @@ fn misuse_is_an_error_and_the_instance_survives() {
             unsafe { ffi::get_real::<M>(c, &vr, 1, ptr::null_mut()) }
         }),
         ("enumeration value not an item", |c| {
-            assert_eq!(ffi::reset::<M>(c), fmi2Status::OK);
+            assert_eq!(unsafe { ffi::reset::<M>(c) }, fmi2Status::OK);
             unsafe { ffi::set_integer::<M>(c, &VR_MODE, 1, &5) }
         }),
-        ("CancelStep without a step in progress", |c| {
+        ("CancelStep without a step in progress", |c| unsafe {
             ffi::cancel_step::<M>(c)
         }),
     ];
     for (what, misuse) in misuses {
         let c = initialized(Some(1.0));
         assert_eq!(set(c, VR_U, 1.0), fmi2Status::OK);
-        assert_eq!(ffi::do_step::<M>(c, 0.0, 0.1, 1), fmi2Status::OK);
+        assert_eq!(unsafe { ffi::do_step::<M>(c, 0.0, 0.1, 1) }, fmi2Status::OK);
         let y_before = get(c, VR_Y);
         assert_eq!(misuse(c), fmi2Status::Error, "{what}");
         // Data intact (getters are allowed in the error state; a reset changes y legitimately).
@@ -195,18 +213,22 @@ fn misuse_is_an_error_and_the_instance_survives() {
             assert_eq!(y, y_before, "{what}: data changed");
         }
         // Reset brings the instance back, and it runs again.
-        assert_eq!(ffi::reset::<M>(c), fmi2Status::OK, "{what}");
+        assert_eq!(unsafe { ffi::reset::<M>(c) }, fmi2Status::OK, "{what}");
         assert_eq!(
-            ffi::enter_initialization_mode::<M>(c),
+            unsafe { ffi::enter_initialization_mode::<M>(c) },
             fmi2Status::OK,
             "{what}"
         );
         assert_eq!(
-            ffi::exit_initialization_mode::<M>(c),
+            unsafe { ffi::exit_initialization_mode::<M>(c) },
             fmi2Status::OK,
             "{what}"
         );
-        assert_eq!(ffi::do_step::<M>(c, 0.0, 0.1, 1), fmi2Status::OK, "{what}");
+        assert_eq!(
+            unsafe { ffi::do_step::<M>(c, 0.0, 0.1, 1) },
+            fmi2Status::OK,
+            "{what}"
+        );
         free(c);
     }
 }
@@ -228,8 +250,14 @@ fn a_batch_with_one_bad_entry_writes_nothing() {
 fn invalid_tunable_change_is_rolled_back() {
     let c = instantiate();
     assert_eq!(set(c, VR_TAU, -1.0), fmi2Status::OK); // allowed to set...
-    assert_eq!(ffi::enter_initialization_mode::<M>(c), fmi2Status::OK);
-    assert_eq!(ffi::exit_initialization_mode::<M>(c), fmi2Status::Error); // ...rejected here
+    assert_eq!(
+        unsafe { ffi::enter_initialization_mode::<M>(c) },
+        fmi2Status::OK
+    );
+    assert_eq!(
+        unsafe { ffi::exit_initialization_mode::<M>(c) },
+        fmi2Status::Error
+    ); // ...rejected here
     free(c);
     let c = initialized(None);
     assert_eq!(set(c, VR_K, 4.0), fmi2Status::OK); // tunable during the run
@@ -249,12 +277,15 @@ fn invalid_tunable_change_is_rolled_back() {
 #[test]
 fn null_and_foreign_instances_are_refused() {
     assert_eq!(
-        ffi::do_step::<M>(ptr::null_mut(), 0.0, 0.1, 1),
+        unsafe { ffi::do_step::<M>(ptr::null_mut(), 0.0, 0.1, 1) },
         fmi2Status::Error
     );
     let mut not_an_instance = [0u64; 16];
     let fake = not_an_instance.as_mut_ptr() as fmi2Component;
-    assert_eq!(ffi::do_step::<M>(fake, 0.0, 0.1, 1), fmi2Status::Error);
+    assert_eq!(
+        unsafe { ffi::do_step::<M>(fake, 0.0, 0.1, 1) },
+        fmi2Status::Error
+    );
     unsafe { ffi::free_instance::<M>(ptr::null_mut()) };
 }
 
@@ -262,9 +293,12 @@ fn null_and_foreign_instances_are_refused() {
 fn a_panic_becomes_fatal_and_never_unwinds_into_the_host() {
     let c = initialized(None);
     assert_eq!(set(c, VR_U, 666.0), fmi2Status::OK);
-    assert_eq!(ffi::do_step::<M>(c, 0.0, 0.1, 1), fmi2Status::Fatal);
+    assert_eq!(
+        unsafe { ffi::do_step::<M>(c, 0.0, 0.1, 1) },
+        fmi2Status::Fatal
+    );
     // Fatal is final: everything but FreeInstance answers fmi2Fatal.
-    assert_eq!(ffi::reset::<M>(c), fmi2Status::Fatal);
+    assert_eq!(unsafe { ffi::reset::<M>(c) }, fmi2Status::Fatal);
     free(c);
 }
 
@@ -273,7 +307,10 @@ fn fmu_state_gives_bit_identical_continuations() {
     let c = initialized(None);
     assert_eq!(set(c, VR_U, 1.0), fmi2Status::OK);
     for k in 0..3 {
-        assert_eq!(ffi::do_step::<M>(c, k as f64 * 0.1, 0.1, 0), fmi2Status::OK);
+        assert_eq!(
+            unsafe { ffi::do_step::<M>(c, k as f64 * 0.1, 0.1, 0) },
+            fmi2Status::OK
+        );
     }
     let mut state: fmi2FMUstate = ptr::null_mut();
     assert_eq!(
@@ -283,13 +320,16 @@ fn fmu_state_gives_bit_identical_continuations() {
     let run = |c| {
         let mut ys = Vec::new();
         for k in 3..8 {
-            assert_eq!(ffi::do_step::<M>(c, k as f64 * 0.1, 0.1, 0), fmi2Status::OK);
+            assert_eq!(
+                unsafe { ffi::do_step::<M>(c, k as f64 * 0.1, 0.1, 0) },
+                fmi2Status::OK
+            );
             ys.push(get(c, VR_Y).to_bits());
         }
         ys
     };
     let first = run(c);
-    assert_eq!(ffi::set_fmu_state::<M>(c, state), fmi2Status::OK);
+    assert_eq!(unsafe { ffi::set_fmu_state::<M>(c, state) }, fmi2Status::OK);
     assert_eq!(run(c), first);
 
     // Serialize, deserialize into a new state, restore, continue: same bits.
@@ -308,7 +348,10 @@ fn fmu_state_gives_bit_identical_continuations() {
         unsafe { ffi::deserialize_fmu_state::<M>(c, bytes.as_ptr(), size, &mut restored) },
         fmi2Status::OK
     );
-    assert_eq!(ffi::set_fmu_state::<M>(c, restored), fmi2Status::OK);
+    assert_eq!(
+        unsafe { ffi::set_fmu_state::<M>(c, restored) },
+        fmi2Status::OK
+    );
     assert_eq!(run(c), first);
 
     // A wrong size, a flipped byte, a truncated buffer: errors, nothing restored.
@@ -316,7 +359,7 @@ fn fmu_state_gives_bit_identical_continuations() {
         unsafe { ffi::serialize_fmu_state::<M>(c, state, bytes.as_mut_ptr(), size - 1) },
         fmi2Status::Error
     );
-    assert_eq!(ffi::reset::<M>(c), fmi2Status::OK);
+    assert_eq!(unsafe { ffi::reset::<M>(c) }, fmi2Status::OK);
     let mut corrupt = bytes.clone();
     corrupt[size / 2] ^= 0x40;
     let mut other: fmi2FMUstate = ptr::null_mut();
@@ -325,19 +368,19 @@ fn fmu_state_gives_bit_identical_continuations() {
         fmi2Status::Error
     );
     assert!(other.is_null());
-    assert_eq!(ffi::reset::<M>(c), fmi2Status::OK);
+    assert_eq!(unsafe { ffi::reset::<M>(c) }, fmi2Status::OK);
     assert_eq!(
         unsafe { ffi::deserialize_fmu_state::<M>(c, bytes.as_ptr(), size - 9, &mut other) },
         fmi2Status::Error
     );
-    assert_eq!(ffi::reset::<M>(c), fmi2Status::OK);
+    assert_eq!(unsafe { ffi::reset::<M>(c) }, fmi2Status::OK);
     // A pointer that is not one of ours.
     let mut bogus = [0u8; 64];
     assert_eq!(
-        ffi::set_fmu_state::<M>(c, bogus.as_mut_ptr() as fmi2FMUstate),
+        unsafe { ffi::set_fmu_state::<M>(c, bogus.as_mut_ptr() as fmi2FMUstate) },
         fmi2Status::Error
     );
-    assert_eq!(ffi::reset::<M>(c), fmi2Status::OK);
+    assert_eq!(unsafe { ffi::reset::<M>(c) }, fmi2Status::OK);
 
     assert_eq!(
         unsafe { ffi::free_fmu_state::<M>(c, &mut state) },
@@ -354,15 +397,27 @@ fn fmu_state_gives_bit_identical_continuations() {
 #[test]
 fn optional_functions_answer_error_and_status_getters_discard() {
     let c = initialized(None);
-    assert_eq!(ffi::get_directional_derivative::<M>(c), fmi2Status::Error);
-    assert_eq!(ffi::reset::<M>(c), fmi2Status::OK);
-    assert_eq!(ffi::set_real_input_derivatives::<M>(c), fmi2Status::Error);
+    assert_eq!(
+        unsafe { ffi::get_directional_derivative::<M>(c) },
+        fmi2Status::Error
+    );
+    assert_eq!(unsafe { ffi::reset::<M>(c) }, fmi2Status::OK);
+    assert_eq!(
+        unsafe { ffi::set_real_input_derivatives::<M>(c) },
+        fmi2Status::Error
+    );
     free(c);
     let c = initialized(None);
-    assert_eq!(ffi::get_real_output_derivatives::<M>(c), fmi2Status::Error);
+    assert_eq!(
+        unsafe { ffi::get_real_output_derivatives::<M>(c) },
+        fmi2Status::Error
+    );
     free(c);
     let c = initialized(None);
-    assert_eq!(ffi::do_step::<M>(c, 0.0, 0.25, 1), fmi2Status::OK);
+    assert_eq!(
+        unsafe { ffi::do_step::<M>(c, 0.0, 0.25, 1) },
+        fmi2Status::OK
+    );
     let mut t = 0.0;
     assert_eq!(
         unsafe { ffi::get_real_status::<M>(c, fmi2StatusKind::LastSuccessfulTime, &mut t) },
@@ -381,7 +436,10 @@ fn optional_functions_answer_error_and_status_getters_discard() {
     );
     assert_eq!(b, fmi2False);
     // Discard does not break the instance.
-    assert_eq!(ffi::do_step::<M>(c, 0.25, 0.25, 1), fmi2Status::OK);
+    assert_eq!(
+        unsafe { ffi::do_step::<M>(c, 0.25, 0.25, 1) },
+        fmi2Status::OK
+    );
     free(c);
 }
 
@@ -390,7 +448,7 @@ fn variable_step_sizes_and_debug_logging() {
     let c = initialized(None);
     let mut t = 0.0;
     for h in [0.01, 0.2, 0.003, 0.5] {
-        assert_eq!(ffi::do_step::<M>(c, t, h, 1), fmi2Status::OK);
+        assert_eq!(unsafe { ffi::do_step::<M>(c, t, h, 1) }, fmi2Status::OK);
         t += h;
     }
     let all = CString::new("logAll").unwrap();
@@ -420,7 +478,7 @@ fn instances_are_independent_across_threads() {
                 assert_eq!(set(c, VR_U, 1.0), fmi2Status::OK);
                 let mut t = 0.0;
                 for _ in 0..100 {
-                    assert_eq!(ffi::do_step::<M>(c, t, 0.01, 1), fmi2Status::OK);
+                    assert_eq!(unsafe { ffi::do_step::<M>(c, t, 0.01, 1) }, fmi2Status::OK);
                     t += 0.01;
                 }
                 let y = get(c, VR_Y);

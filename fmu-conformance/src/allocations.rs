@@ -112,9 +112,12 @@ pub fn hot_path_allocations<M: fmi_export::Model>(
         return Err("fmi2Instantiate failed".to_string());
     }
     let mut statuses = Vec::with_capacity(3003);
-    statuses.push(ffi::setup_experiment::<M>(c, 0, 0.0, 0.0, 0, 0.0));
-    statuses.push(ffi::enter_initialization_mode::<M>(c));
-    statuses.push(ffi::exit_initialization_mode::<M>(c));
+    // SAFETY: c is the live instance created above.
+    unsafe {
+        statuses.push(ffi::setup_experiment::<M>(c, 0, 0.0, 0.0, 0, 0.0));
+        statuses.push(ffi::enter_initialization_mode::<M>(c));
+        statuses.push(ffi::exit_initialization_mode::<M>(c));
+    }
     let h = 1e-3;
     let mut value = [0.0];
     let count = allocations_during(|| {
@@ -124,7 +127,8 @@ pub fn hot_path_allocations<M: fmi_export::Model>(
             statuses.push(unsafe { ffi::set_real::<M>(c, input.as_ptr(), 1, u.as_ptr()) });
             // SAFETY: as above, with a writable value.
             statuses.push(unsafe { ffi::get_real::<M>(c, output.as_ptr(), 1, value.as_mut_ptr()) });
-            statuses.push(ffi::do_step::<M>(c, k as f64 * h, h, 1));
+            // SAFETY: c is live.
+            statuses.push(unsafe { ffi::do_step::<M>(c, k as f64 * h, h, 1) });
         }
     });
     // SAFETY: c is the live instance created above, freed once.
