@@ -10,8 +10,10 @@
 //!    state transition (`fmi2Error` -> state `error`, `fmi2Fatal` -> `fatal`).
 //!
 //! Pointer arguments are turned into slices by [`slice_in`]/[`slice_out`], which reject NULL
-//! when elements are expected. This is the only module (with the logger call in
-//! [`crate::logging`]) that contains `unsafe`.
+//! when elements are expected; every size argument is first checked against what the FMU has
+//! (variables of the type, log categories, the largest serialized state), so that no size a host
+//! passes makes the FMU read or allocate more than that. This is the only module (with the
+//! logger call in [`crate::logging`]) that contains `unsafe`.
 //!
 //! Every function here that takes an `fmi2Component` is an `unsafe fn`: its contract is the FMI
 //! 2.0 one, that the component is NULL or was returned by an `fmi2Instantiate` and not freed
@@ -25,12 +27,13 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::ptr;
 
 use fmi2_abi::*;
+use model_description::BaseType;
 
 use crate::describe;
 use crate::instance::{CallError, CallResult, Instance};
 use crate::logging::{Category, Logger};
 use crate::model::Model;
-use crate::snapshot::Snapshot;
+use crate::snapshot::{MAX_SERIALIZED_LEN, Snapshot};
 use crate::state_machine::{Call, MachineState};
 
 /// What an `fmi2Component` points to. `repr(C)` keeps the tag the block's first word: checking a
@@ -351,28 +354,33 @@ pub unsafe fn set_debug_logging<M: Model>(
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c) };
     guard(handle, Call::SetDebugLogging, |h| {
-        // SAFETY: the host promises n_categories strings.
+        let known = crate::logging::CATEGORIES;
+        if n_categories > known.len() {
+            return Err(CallError::error(format!(
+                "nCategories = {n_categories}, but this FMU has {} log categories (a call names \
+                 each at most once)",
+                known.len()
+            )));
+        }
+        // SAFETY: the host promises n_categories strings (not more than our categories, checked
+        // above).
         let names = unsafe { slice_in(categories, n_categories, "categories") }?;
-        let mut chosen = Vec::with_capacity(names.len());
-        for &name in names {
+        let mut chosen = [Category::Events; crate::logging::CATEGORIES.len()];
+        for (&name, slot) in names.iter().zip(chosen.iter_mut()) {
             // SAFETY: each element is a NUL-terminated string or NULL.
             let name =
                 unsafe { c_str(name) }.ok_or_else(|| CallError::error("a category is NULL"))?;
-            let category = Category::from_name(name).ok_or_else(|| {
-                let known: Vec<&str> = crate::logging::CATEGORIES
-                    .iter()
-                    .map(|c| c.name())
-                    .collect();
+            *slot = Category::from_name(name).ok_or_else(|| {
+                let known: Vec<&str> = known.iter().map(|c| c.name()).collect();
                 CallError::error(format!(
                     "unknown log category \"{name}\"; this FMU has {}",
                     known.join(", ")
                 ))
             })?;
-            chosen.push(category);
         }
         h.instance
             .logger
-            .set_categories(logging_on != fmi2False, &chosen);
+            .set_categories(logging_on != fmi2False, &chosen[..names.len()]);
         Ok(())
     })
 }
@@ -443,7 +451,9 @@ pub unsafe fn get_real<M: Model>(
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c) };
     guard(handle, Call::GetReal, |h| {
-        // SAFETY: the host promises nvr elements behind each pointer.
+        h.instance.check_batch_size(BaseType::Real, nvr)?;
+        // SAFETY: the host promises nvr elements behind each pointer (nvr is not more than the
+        // FMU's variables of the type, checked above).
         let (vrs, out) = unsafe { (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?) };
         h.instance.get_real(vrs, out)
     })
@@ -461,7 +471,9 @@ pub unsafe fn get_integer<M: Model>(
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c) };
     guard(handle, Call::GetInteger, |h| {
-        // SAFETY: the host promises nvr elements behind each pointer.
+        h.instance.check_batch_size(BaseType::Integer, nvr)?;
+        // SAFETY: the host promises nvr elements behind each pointer (nvr is not more than the
+        // FMU's variables of the type, checked above).
         let (vrs, out) = unsafe { (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?) };
         h.instance.get_integer(vrs, out)
     })
@@ -479,7 +491,9 @@ pub unsafe fn get_boolean<M: Model>(
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c) };
     guard(handle, Call::GetBoolean, |h| {
-        // SAFETY: the host promises nvr elements behind each pointer.
+        h.instance.check_batch_size(BaseType::Boolean, nvr)?;
+        // SAFETY: the host promises nvr elements behind each pointer (nvr is not more than the
+        // FMU's variables of the type, checked above).
         let (vrs, out) = unsafe { (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?) };
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
             let mut b = [false];
@@ -502,7 +516,9 @@ pub unsafe fn get_string<M: Model>(
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c) };
     guard(handle, Call::GetString, |h| {
-        // SAFETY: the host promises nvr elements behind each pointer.
+        h.instance.check_batch_size(BaseType::String, nvr)?;
+        // SAFETY: the host promises nvr elements behind each pointer (nvr is not more than the
+        // FMU's variables of the type, checked above).
         let (vrs, _out) = unsafe { (slice_in(vr, nvr, "vr")?, slice_out(value, nvr, "value")?) };
         match vrs.first() {
             Some(&vr) => Err(h.instance.string_variable(vr)),
@@ -523,7 +539,9 @@ pub unsafe fn set_real<M: Model>(
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c) };
     guard(handle, Call::SetReal, |h| {
-        // SAFETY: the host promises nvr elements behind each pointer.
+        h.instance.check_batch_size(BaseType::Real, nvr)?;
+        // SAFETY: the host promises nvr elements behind each pointer (nvr is not more than the
+        // FMU's variables of the type, checked above).
         let (vrs, values) = unsafe { (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?) };
         h.instance.set_real(vrs, values)
     })
@@ -541,7 +559,9 @@ pub unsafe fn set_integer<M: Model>(
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c) };
     guard(handle, Call::SetInteger, |h| {
-        // SAFETY: the host promises nvr elements behind each pointer.
+        h.instance.check_batch_size(BaseType::Integer, nvr)?;
+        // SAFETY: the host promises nvr elements behind each pointer (nvr is not more than the
+        // FMU's variables of the type, checked above).
         let (vrs, values) = unsafe { (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?) };
         h.instance.set_integer(vrs, values)
     })
@@ -559,8 +579,11 @@ pub unsafe fn set_boolean<M: Model>(
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c) };
     guard(handle, Call::SetBoolean, |h| {
-        // SAFETY: the host promises nvr elements behind each pointer.
+        h.instance.check_batch_size(BaseType::Boolean, nvr)?;
+        // SAFETY: the host promises nvr elements behind each pointer (nvr is not more than the
+        // FMU's variables of the type, checked above).
         let (vrs, values) = unsafe { (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?) };
+        // At most as many as the FMU has Boolean variables (checked above).
         let values: Vec<bool> = values.iter().map(|&b| b != fmi2False).collect();
         h.instance.set_boolean(vrs, &values)
     })
@@ -578,7 +601,9 @@ pub unsafe fn set_string<M: Model>(
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c) };
     guard(handle, Call::SetString, |h| {
-        // SAFETY: the host promises nvr elements behind each pointer.
+        h.instance.check_batch_size(BaseType::String, nvr)?;
+        // SAFETY: the host promises nvr elements behind each pointer (nvr is not more than the
+        // FMU's variables of the type, checked above).
         let (vrs, _values) = unsafe { (slice_in(vr, nvr, "vr")?, slice_in(value, nvr, "value")?) };
         match vrs.first() {
             Some(&vr) => Err(h.instance.string_variable(vr)),
@@ -725,7 +750,14 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c) };
     guard(handle, Call::DeSerializeFmuState, |h| {
-        // SAFETY: the host promises `size` readable bytes, and a writable state slot.
+        if size > MAX_SERIALIZED_LEN {
+            return Err(CallError::error(format!(
+                "size = {size} is larger than any state this FMU serializes (at most \
+                 {MAX_SERIALIZED_LEN} bytes)"
+            )));
+        }
+        // SAFETY: the host promises `size` readable bytes (a bounded number, checked above), and
+        // a writable state slot.
         let (bytes, slot) = unsafe {
             (
                 slice_in(serialized as *const u8, size, "serializedState")?,

@@ -7,6 +7,7 @@
 //! promise to stay unchanged on error; a rejected tunable-parameter change is rolled back.
 
 use fmi2_abi::fmi2Status;
+use model_description::BaseType;
 
 use crate::declaration::{Causality, FmuDeclaration, Initial, Value, Variability, Variable};
 use crate::logging::{Category, Logger};
@@ -52,6 +53,11 @@ struct ValueReferenceIndex {
     real: Vec<Option<u32>>,
     integer: Vec<Option<u32>>,
     boolean: Vec<Option<u32>>,
+    /// How many variables each table holds: the largest batch a call of that type can name
+    /// without repeating a value reference.
+    real_count: usize,
+    integer_count: usize,
+    boolean_count: usize,
 }
 
 /// Dense tables are only built for value references up to this bound; a declaration with larger
@@ -64,23 +70,40 @@ impl ValueReferenceIndex {
             real: Vec::new(),
             integer: Vec::new(),
             boolean: Vec::new(),
+            real_count: 0,
+            integer_count: 0,
+            boolean_count: 0,
         };
         for (i, v) in variables.iter().enumerate() {
             if v.value_reference >= MAX_DENSE_VALUE_REFERENCE {
                 continue;
             }
-            let table = match v.value {
-                Value::Real { .. } => &mut index.real,
-                Value::Integer { .. } | Value::Enumeration { .. } => &mut index.integer,
-                Value::Boolean { .. } => &mut index.boolean,
+            let (table, count) = match v.value {
+                Value::Real { .. } => (&mut index.real, &mut index.real_count),
+                Value::Integer { .. } | Value::Enumeration { .. } => {
+                    (&mut index.integer, &mut index.integer_count)
+                }
+                Value::Boolean { .. } => (&mut index.boolean, &mut index.boolean_count),
             };
             let vr = v.value_reference as usize;
             if table.len() <= vr {
                 table.resize(vr + 1, None);
             }
-            table[vr] = Some(i as u32);
+            if table[vr].replace(i as u32).is_none() {
+                *count += 1;
+            }
         }
         index
+    }
+
+    fn count(&self, base_type: BaseType) -> usize {
+        match base_type {
+            BaseType::Real => self.real_count,
+            BaseType::Integer => self.integer_count,
+            BaseType::Boolean => self.boolean_count,
+            // The declaration has no String variables (`Value` has no String kind).
+            BaseType::String => 0,
+        }
     }
 }
 
@@ -249,6 +272,20 @@ impl<M: Model> Instance<M> {
 
     fn unknown(kind: &str, vr: u32) -> CallError {
         CallError::error(format!("unknown {kind} value reference {vr}"))
+    }
+
+    /// Refuses a batch of `n` value references of `base_type` that names more values than the
+    /// FMU has variables of that type: checked before the host's arrays are touched, so that a
+    /// huge `nvr` costs nothing.
+    pub fn check_batch_size(&self, base_type: BaseType, n: usize) -> CallResult {
+        let count = self.index.count(base_type);
+        if n <= count {
+            return Ok(());
+        }
+        Err(CallError::error(format!(
+            "nvr = {n}, but this FMU has {count} {} variables (a batch names each at most once)",
+            base_type.as_str()
+        )))
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {

@@ -15,6 +15,10 @@
 
 /// Serialized-state format version; bump it when the layout changes.
 pub const FORMAT_VERSION: u32 = 1;
+
+/// The largest buffer `fmi2DeSerializeFMUstate` reads. A state of this export layer's models
+/// takes a few KiB; a larger announced size is a host error, refused before any byte is read.
+pub const MAX_SERIALIZED_LEN: usize = 1 << 26;
 pub(crate) const MAGIC: &[u8; 8] = b"RSFMU2ST";
 
 /// Appends values to a serialized state. Used by [`crate::Model::save`].

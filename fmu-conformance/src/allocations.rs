@@ -3,8 +3,8 @@
 //!
 //! A test binary installs the allocator with
 //! `#[global_allocator] static A: CountingAllocator = CountingAllocator;` and then calls
-//! [`allocations_during`]. Only allocations of the calling thread are counted, so the test
-//! harness's other threads cannot disturb the count.
+//! [`allocations_during`] (or [`largest_allocation_during`]). Only allocations of the calling
+//! thread are counted, so the test harness's other threads cannot disturb the count.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -12,16 +12,18 @@ use std::cell::Cell;
 thread_local! {
     static COUNTING: Cell<bool> = const { Cell::new(false) };
     static COUNT: Cell<usize> = const { Cell::new(0) };
+    static LARGEST: Cell<usize> = const { Cell::new(0) };
 }
 
 /// The system allocator, counting allocations of threads that asked for it.
 pub struct CountingAllocator;
 
-fn note_allocation() {
+fn note_allocation(size: usize) {
     // `try_with`: during thread teardown the thread-locals may be gone; then nothing is counted.
     let _ = COUNTING.try_with(|on| {
         if on.get() {
             let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+            let _ = LARGEST.try_with(|largest| largest.set(largest.get().max(size)));
         }
     });
 }
@@ -30,17 +32,17 @@ fn note_allocation() {
 // the bookkeeping touches only const-initialized thread-locals, which never allocate.
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note_allocation();
+        note_allocation(layout.size());
         // SAFETY: forwarded under the caller's GlobalAlloc contract.
         unsafe { System.alloc(layout) }
     }
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note_allocation();
+        note_allocation(layout.size());
         // SAFETY: forwarded under the caller's GlobalAlloc contract.
         unsafe { System.alloc_zeroed(layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note_allocation();
+        note_allocation(new_size);
         // SAFETY: forwarded under the caller's GlobalAlloc contract.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -52,35 +54,34 @@ unsafe impl GlobalAlloc for CountingAllocator {
 
 /// How many heap allocations `f` made on this thread (needs [`CountingAllocator`] installed).
 pub fn allocations_during(f: impl FnOnce()) -> usize {
+    count_during(f).0
+}
+
+/// The size in bytes of the largest heap allocation `f` made on this thread (0 for none; needs
+/// [`CountingAllocator`] installed).
+pub fn largest_allocation_during(f: impl FnOnce()) -> usize {
+    count_during(f).1
+}
+
+/// The number of allocations and the largest one.
+fn count_during(f: impl FnOnce()) -> (usize, usize) {
     COUNT.with(|c| c.set(0));
+    LARGEST.with(|largest| largest.set(0));
     COUNTING.with(|on| on.set(true));
     f();
     COUNTING.with(|on| on.set(false));
-    COUNT.with(Cell::get)
+    (COUNT.with(Cell::get), LARGEST.with(Cell::get))
 }
 
-/// Runs 1000 rounds of `fmi2SetReal(input)`, `fmi2GetReal(output)`, `fmi2DoStep` on an in-process
-/// instance of `M` (through the export layer's C-ABI functions, the code the shared library
-/// exports) and returns the number of heap allocations they made. Also checks that the counter
-/// sees an instantiation, so a zero cannot come from a counter that is not installed.
-pub fn hot_path_allocations<M: fmi_export::Model>(
-    input: &str,
-    output: &str,
-) -> Result<usize, String> {
+/// An in-process instance of `M` through the export layer's `fmi2Instantiate`, initialized at
+/// t = 0; checks that the counter sees the instantiation, so that a zero cannot come from a
+/// counter that is not installed.
+fn initialized_instance<M: fmi_export::Model>() -> Result<fmi2_abi::fmi2Component, String> {
     use fmi_export::ffi;
     use fmi2_abi::*;
     use std::ffi::CString;
     use std::ptr;
 
-    let vr = |name: &str| {
-        M::declaration()
-            .variables
-            .iter()
-            .find(|v| v.name == name)
-            .map(|v| [v.value_reference])
-            .ok_or_else(|| format!("no variable {name}"))
-    };
-    let (input, output) = (vr(input)?, vr(output)?);
     let callbacks = fmi2CallbackFunctions {
         logger: None,
         allocateMemory: None,
@@ -90,9 +91,10 @@ pub fn hot_path_allocations<M: fmi_export::Model>(
     };
     let name = CString::new("hot").map_err(|e| e.to_string())?;
     let guid = CString::new(fmi_export::describe::guid::<M>()).map_err(|e| e.to_string())?;
+    let mut c = ptr::null_mut();
     let instantiate = || {
         // SAFETY: live NUL-terminated strings and a callback struct valid for the call.
-        unsafe {
+        c = unsafe {
             ffi::instantiate::<M>(
                 name.as_ptr(),
                 fmi2Type::CoSimulation,
@@ -104,20 +106,51 @@ pub fn hot_path_allocations<M: fmi_export::Model>(
             )
         }
     };
-    let mut c = ptr::null_mut();
-    if allocations_during(|| c = instantiate()) == 0 {
+    if allocations_during(instantiate) == 0 {
         return Err("the allocation counter is not installed (#[global_allocator])".to_string());
     }
     if c.is_null() {
         return Err("fmi2Instantiate failed".to_string());
     }
-    let mut statuses = Vec::with_capacity(3003);
     // SAFETY: c is the live instance created above.
-    unsafe {
-        statuses.push(ffi::setup_experiment::<M>(c, 0, 0.0, 0.0, 0, 0.0));
-        statuses.push(ffi::enter_initialization_mode::<M>(c));
-        statuses.push(ffi::exit_initialization_mode::<M>(c));
+    let statuses = unsafe {
+        [
+            ffi::setup_experiment::<M>(c, 0, 0.0, 0.0, 0, 0.0),
+            ffi::enter_initialization_mode::<M>(c),
+            ffi::exit_initialization_mode::<M>(c),
+        ]
+    };
+    if let Some(bad) = statuses.iter().find(|s| **s != fmi2Status::OK) {
+        // SAFETY: c is live and freed once.
+        unsafe { ffi::free_instance::<M>(c) };
+        return Err(format!("initialization returned {}", bad.name()));
     }
+    Ok(c)
+}
+
+/// The value reference of variable `name` of `M`.
+fn value_reference<M: fmi_export::Model>(name: &str) -> Result<[u32; 1], String> {
+    M::declaration()
+        .variables
+        .iter()
+        .find(|v| v.name == name)
+        .map(|v| [v.value_reference])
+        .ok_or_else(|| format!("no variable {name}"))
+}
+
+/// Runs 1000 rounds of `fmi2SetReal(input)`, `fmi2GetReal(output)`, `fmi2DoStep` on an in-process
+/// instance of `M` (through the export layer's C-ABI functions, the code the shared library
+/// exports) and returns the number of heap allocations they made.
+pub fn hot_path_allocations<M: fmi_export::Model>(
+    input: &str,
+    output: &str,
+) -> Result<usize, String> {
+    use fmi_export::ffi;
+    use fmi2_abi::*;
+
+    let (input, output) = (value_reference::<M>(input)?, value_reference::<M>(output)?);
+    let c = initialized_instance::<M>()?;
+    let mut statuses = Vec::with_capacity(3000);
     let h = 1e-3;
     let mut value = [0.0];
     let count = allocations_during(|| {
@@ -137,4 +170,112 @@ pub fn hot_path_allocations<M: fmi_export::Model>(
         return Err(format!("a hot-path call returned {}", bad.name()));
     }
     Ok(count)
+}
+
+/// Calls every function with a size argument on an in-process instance of `M` with that size
+/// at 2^40 (one-element buffers behind the pointers) and `fmi2Reset` after each; returns the
+/// largest heap allocation they made, in bytes. Each call must answer `fmi2Error`.
+pub fn oversized_argument_allocation<M: fmi_export::Model>(
+    real_variable: &str,
+) -> Result<usize, String> {
+    use fmi_export::ffi;
+    use fmi2_abi::*;
+    use std::ffi::CString;
+    use std::ptr;
+
+    const HUGE: usize = 1 << 40;
+    let vr = value_reference::<M>(real_variable)?;
+    let category = CString::new("logAll").map_err(|e| e.to_string())?;
+    let categories = [category.as_ptr()];
+    let c = initialized_instance::<M>()?;
+    let mut statuses = Vec::with_capacity(32);
+    let mut refusals = Vec::with_capacity(16);
+    let (mut real, mut integer, mut boolean) = ([0.0], [0], [fmi2False]);
+    let mut string: [fmi2String; 1] = [ptr::null()];
+    let bytes = [0 as fmi2Byte; 16];
+    let mut state: fmi2FMUstate = ptr::null_mut();
+    // Each refused call is made in initialization mode, where getters and setters are allowed:
+    // the size, nothing else, is what is refused.
+    let ready = |statuses: &mut Vec<fmi2Status>| {
+        // SAFETY: c is live.
+        unsafe {
+            statuses.push(ffi::reset::<M>(c));
+            statuses.push(ffi::enter_initialization_mode::<M>(c));
+        }
+    };
+    let largest = largest_allocation_during(|| {
+        // SAFETY: c is live; every pointer is to a live local of one element (16 bytes for the
+        // serialized state), and the export layer must refuse each size before reading.
+        unsafe {
+            ready(&mut statuses);
+            refusals.push(ffi::set_debug_logging::<M>(c, 1, HUGE, categories.as_ptr()));
+            ready(&mut statuses);
+            refusals.push(ffi::get_real::<M>(c, vr.as_ptr(), HUGE, real.as_mut_ptr()));
+            ready(&mut statuses);
+            refusals.push(ffi::set_real::<M>(c, vr.as_ptr(), HUGE, real.as_ptr()));
+            ready(&mut statuses);
+            refusals.push(ffi::get_integer::<M>(
+                c,
+                vr.as_ptr(),
+                HUGE,
+                integer.as_mut_ptr(),
+            ));
+            ready(&mut statuses);
+            refusals.push(ffi::set_integer::<M>(
+                c,
+                vr.as_ptr(),
+                HUGE,
+                integer.as_ptr(),
+            ));
+            ready(&mut statuses);
+            refusals.push(ffi::get_boolean::<M>(
+                c,
+                vr.as_ptr(),
+                HUGE,
+                boolean.as_mut_ptr(),
+            ));
+            ready(&mut statuses);
+            refusals.push(ffi::set_boolean::<M>(
+                c,
+                vr.as_ptr(),
+                HUGE,
+                boolean.as_ptr(),
+            ));
+            ready(&mut statuses);
+            refusals.push(ffi::get_string::<M>(
+                c,
+                vr.as_ptr(),
+                HUGE,
+                string.as_mut_ptr(),
+            ));
+            ready(&mut statuses);
+            refusals.push(ffi::set_string::<M>(c, vr.as_ptr(), HUGE, string.as_ptr()));
+            ready(&mut statuses);
+            refusals.push(ffi::deserialize_fmu_state::<M>(
+                c,
+                bytes.as_ptr(),
+                HUGE,
+                &mut state,
+            ));
+            ready(&mut statuses);
+        }
+    });
+    // SAFETY: c is the live instance created above, freed once.
+    unsafe { ffi::free_instance::<M>(c) };
+    if let Some(bad) = statuses.iter().find(|s| **s != fmi2Status::OK) {
+        return Err(format!(
+            "fmi2Reset or fmi2EnterInitializationMode after a refusal returned {}",
+            bad.name()
+        ));
+    }
+    if let Some(bad) = refusals.iter().find(|s| **s != fmi2Status::Error) {
+        return Err(format!(
+            "a size of 2^40 was answered {}, not fmi2Error",
+            bad.name()
+        ));
+    }
+    if !state.is_null() {
+        return Err("fmi2DeSerializeFMUstate with a size of 2^40 made a state".to_string());
+    }
+    Ok(largest)
 }

@@ -384,6 +384,21 @@ fn misuses() -> Vec<(&'static str, Misuse)> {
         ("a NULL value array with nvr = 1", |_, _, i| {
             raw_status(i, RawMisuse::NullValues)
         }),
+        ("fmi2SetBoolean with nvr = 2^40", |_, _, i| {
+            raw_status(i, RawMisuse::HugeSetBoolean)
+        }),
+        ("fmi2GetReal with nvr = 2^40", |_, _, i| {
+            raw_status(i, RawMisuse::HugeGetReal)
+        }),
+        ("fmi2SetReal with nvr = 2^40", |_, _, i| {
+            raw_status(i, RawMisuse::HugeSetReal)
+        }),
+        ("fmi2SetDebugLogging with nCategories = 2^40", |_, _, i| {
+            raw_status(i, RawMisuse::HugeDebugLogging)
+        }),
+        ("fmi2DeSerializeFMUstate with size = 2^40", |_, _, i| {
+            raw_status(i, RawMisuse::HugeDeserialize)
+        }),
         ("a NULL FMU state to restore", |_, _, i| {
             raw_status(i, RawMisuse::NullState)
         }),
@@ -401,10 +416,18 @@ fn vr(subject: &Subject, name: &str) -> u32 {
     subject.vr(name).unwrap_or(u32::MAX)
 }
 
+/// A size argument no FMU has that many of: 2^40.
+const HUGE: usize = 1 << 40;
+
 #[derive(Clone, Copy)]
 enum RawMisuse {
     NullVr,
     NullValues,
+    HugeSetBoolean,
+    HugeGetReal,
+    HugeSetReal,
+    HugeDebugLogging,
+    HugeDeserialize,
     NullState,
     ForeignState,
     WrongSize,
@@ -422,6 +445,24 @@ fn raw_status(instance: &mut Instance, misuse: RawMisuse) -> Result<(), FmiError
             let vr = 0u32;
             // SAFETY: value is NULL on purpose; vr points at one value reference.
             unsafe { (f.fmi2SetReal)(c, &vr, 1, ptr::null()) }
+        }
+        // SAFETY: the size is 2^40 on purpose, behind one-element buffers (here and in the four
+        // Huge cases below): the FMU must refuse it before touching or allocating the elements.
+        RawMisuse::HugeSetBoolean => unsafe { (f.fmi2SetBoolean)(c, &0, HUGE, &fmi2True) },
+        // SAFETY: as above.
+        RawMisuse::HugeGetReal => unsafe { (f.fmi2GetReal)(c, &0, HUGE, &mut 0.0) },
+        // SAFETY: as above.
+        RawMisuse::HugeSetReal => unsafe { (f.fmi2SetReal)(c, &0, HUGE, &0.0) },
+        RawMisuse::HugeDebugLogging => {
+            let category = c"logAll".as_ptr();
+            // SAFETY: as above, with one category name.
+            unsafe { (f.fmi2SetDebugLogging)(c, fmi2True, HUGE, &category) }
+        }
+        RawMisuse::HugeDeserialize => {
+            let bytes = [0 as fmi2Byte; 16];
+            let mut state: fmi2FMUstate = ptr::null_mut();
+            // SAFETY: as above, with 16 bytes and a writable state slot.
+            unsafe { (f.fmi2DeSerializeFMUstate)(c, bytes.as_ptr(), HUGE, &mut state) }
         }
         // SAFETY: a NULL state on purpose.
         RawMisuse::NullState => unsafe { (f.fmi2SetFMUstate)(c, ptr::null_mut()) },

@@ -1,8 +1,11 @@
-//! `fmi2SetReal`, `fmi2DoStep` and `fmi2GetReal` allocate nothing (counted in process, through
-//! the export layer's C-ABI functions: the code the shared library exports).
+//! `fmi2SetReal`, `fmi2DoStep` and `fmi2GetReal` allocate nothing, and a size argument of 2^40 is
+//! refused without a large allocation (counted in process, through the export layer's C-ABI
+//! functions: the code the shared library exports).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use fmu_conformance::allocations::{CountingAllocator, hot_path_allocations};
+use fmu_conformance::allocations::{
+    CountingAllocator, hot_path_allocations, oversized_argument_allocation,
+};
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
@@ -13,5 +16,16 @@ fn the_hot_path_does_not_allocate() {
     assert_eq!(
         count, 0,
         "{count} heap allocations in 1000 set/get/doStep rounds"
+    );
+}
+
+/// The refusals log a message (a few hundred bytes); nothing near the announced size is
+/// allocated.
+#[test]
+fn size_arguments_of_2_pow_40_are_refused_before_allocating() {
+    let largest = oversized_argument_allocation::<fmu_controller::FiscFmu>("u1").unwrap();
+    assert!(
+        largest < 64 * 1024,
+        "the largest allocation while refusing was {largest} bytes"
     );
 }

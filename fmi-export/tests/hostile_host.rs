@@ -1,0 +1,158 @@
+//! A hostile host, in process, on the test model: size arguments far beyond the FMU's variables.
+//! Each is an `fmi2Error`, and the instance survives `fmi2Reset`.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+// SAFETY (for every `unsafe` block in this file): the calls pass a live instance and pointers to
+// live locals; where a size exceeds a buffer, the export layer must refuse it before reading.
+#![allow(clippy::undocumented_unsafe_blocks)]
+
+mod common;
+
+use std::ffi::CString;
+use std::ptr;
+
+use common::*;
+use fmi_export::ffi;
+use fmi2_abi::*;
+
+type M = Lag;
+
+fn initialized() -> fmi2Component {
+    let callbacks = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: ptr::null_mut(),
+    };
+    let name = CString::new("hostile").unwrap();
+    let guid = CString::new(fmi_export::describe::guid::<M>()).unwrap();
+    let c = unsafe {
+        ffi::instantiate::<M>(
+            name.as_ptr(),
+            fmi2Type::CoSimulation,
+            guid.as_ptr(),
+            ptr::null(),
+            &callbacks,
+            0,
+            0,
+        )
+    };
+    assert!(!c.is_null());
+    unsafe {
+        assert_eq!(
+            ffi::setup_experiment::<M>(c, 0, 0.0, 0.0, 0, 0.0),
+            fmi2Status::OK
+        );
+        assert_eq!(ffi::enter_initialization_mode::<M>(c), fmi2Status::OK);
+        assert_eq!(ffi::exit_initialization_mode::<M>(c), fmi2Status::OK);
+    }
+    c
+}
+
+/// Reset, initialize, step: the instance works after a refusal.
+fn revive(c: fmi2Component, what: &str) {
+    unsafe {
+        assert_eq!(ffi::reset::<M>(c), fmi2Status::OK, "{what}");
+        assert_eq!(
+            ffi::enter_initialization_mode::<M>(c),
+            fmi2Status::OK,
+            "{what}"
+        );
+        assert_eq!(
+            ffi::exit_initialization_mode::<M>(c),
+            fmi2Status::OK,
+            "{what}"
+        );
+        assert_eq!(ffi::do_step::<M>(c, 0.0, 0.1, 1), fmi2Status::OK, "{what}");
+    }
+}
+
+/// 2^40 elements (8 TiB of doubles) behind one-element buffers: the old code allocated
+/// `nvr` booleans or categories before looking at them, and aborted.
+const HUGE: usize = 1 << 40;
+
+#[test]
+fn size_arguments_beyond_the_variables_are_refused() {
+    type Call = fn(fmi2Component, usize) -> fmi2Status;
+    let calls: [(&str, Call); 9] = [
+        ("fmi2SetDebugLogging", |c, n| {
+            let all = CString::new("logAll").unwrap();
+            let categories = [all.as_ptr()];
+            unsafe { ffi::set_debug_logging::<M>(c, 1, n, categories.as_ptr()) }
+        }),
+        ("fmi2SetBoolean", |c, n| unsafe {
+            ffi::set_boolean::<M>(c, &VR_FROZEN, n, &fmi2True)
+        }),
+        ("fmi2GetBoolean", |c, n| unsafe {
+            ffi::get_boolean::<M>(c, &VR_FROZEN, n, &mut fmi2False.clone())
+        }),
+        ("fmi2SetReal", |c, n| unsafe {
+            ffi::set_real::<M>(c, &VR_U, n, &1.0)
+        }),
+        ("fmi2GetReal", |c, n| unsafe {
+            ffi::get_real::<M>(c, &VR_Y, n, &mut 0.0)
+        }),
+        ("fmi2SetInteger", |c, n| unsafe {
+            ffi::set_integer::<M>(c, &VR_MODE, n, &1)
+        }),
+        ("fmi2GetInteger", |c, n| unsafe {
+            ffi::get_integer::<M>(c, &VR_MODE, n, &mut 0)
+        }),
+        ("fmi2GetString", |c, n| unsafe {
+            ffi::get_string::<M>(c, &0, n, &mut ptr::null())
+        }),
+        ("fmi2DeSerializeFMUstate", |c, n| {
+            let bytes = [0 as fmi2Byte; 16];
+            let mut state: fmi2FMUstate = ptr::null_mut();
+            let status =
+                unsafe { ffi::deserialize_fmu_state::<M>(c, bytes.as_ptr(), n, &mut state) };
+            assert!(state.is_null());
+            status
+        }),
+    ];
+    let c = initialized();
+    for (what, call) in calls {
+        for n in [HUGE, usize::MAX] {
+            assert_eq!(call(c, n), fmi2Status::Error, "{what} with size {n}");
+            revive(c, what);
+        }
+    }
+    unsafe { ffi::free_instance::<M>(c) };
+}
+
+#[test]
+fn a_batch_as_large_as_the_variables_is_fine_and_one_more_is_refused() {
+    let c = initialized();
+    // Lag has 5 Real variables: 5 value references (with one repeated) pass the size check.
+    let vrs = [VR_K, VR_TAU, VR_U, VR_Y, VR_Y];
+    let mut values = [f64::NAN; 6];
+    assert_eq!(
+        unsafe { ffi::get_real::<M>(c, vrs.as_ptr(), 5, values.as_mut_ptr()) },
+        fmi2Status::OK
+    );
+    assert_eq!(values[3], values[4]);
+    let six = [VR_K, VR_TAU, VR_U, VR_Y, VR_Y2, VR_Y];
+    assert_eq!(
+        unsafe { ffi::get_real::<M>(c, six.as_ptr(), 6, values.as_mut_ptr()) },
+        fmi2Status::Error
+    );
+    revive(c, "six Reals");
+    // The six categories at once are fine.
+    let names: Vec<CString> = [
+        "logEvents",
+        "logStatusWarning",
+        "logStatusDiscard",
+        "logStatusError",
+        "logStatusFatal",
+        "logAll",
+    ]
+    .into_iter()
+    .map(|n| CString::new(n).unwrap())
+    .collect();
+    let categories: Vec<_> = names.iter().map(|n| n.as_ptr()).collect();
+    assert_eq!(
+        unsafe { ffi::set_debug_logging::<M>(c, 0, 6, categories.as_ptr()) },
+        fmi2Status::OK
+    );
+    unsafe { ffi::free_instance::<M>(c) };
+}
