@@ -5,6 +5,12 @@
 //! Failing calls return a [`CallError`] and leave the model's data as it was: setters check every
 //! value reference and value of a batch before writing any; `do_step` relies on the model's
 //! promise to stay unchanged on error; a rejected tunable-parameter change is rolled back.
+//!
+//! No call returns a non-finite Real with `fmi2OK`: setters refuse NaN and infinities, and what
+//! the model computes is checked where it leaves the FMU. Every Real output is checked once each
+//! time the outputs are computed (a step with non-finite outputs is refused), and `fmi2GetReal`
+//! checks each value it returns. Setters accept huge but finite values: whether a computation
+//! overflows depends on the model, so it is the computed result that is checked.
 
 use fmi2_abi::fmi2Status;
 use model_description::BaseType;
@@ -107,6 +113,23 @@ impl ValueReferenceIndex {
     }
 }
 
+/// A Real variable's getter.
+type RealGetter<M> = fn(&M) -> f64;
+
+/// The getter of every Real output, with the output's index in the declaration: what is checked
+/// for finiteness each time the outputs are computed.
+fn real_outputs<M>(variables: &[Variable<M>]) -> Vec<(RealGetter<M>, u32)> {
+    variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Output)
+        .filter_map(|(i, v)| match v.value {
+            Value::Real { get, .. } => Some((get, i as u32)),
+            _ => None,
+        })
+        .collect()
+}
+
 /// A Real variable's setter.
 type RealSetter<M> = fn(&mut M, f64);
 
@@ -159,6 +182,11 @@ pub struct Instance<M: Model> {
     /// Outputs must be recomputed before the next read (an input or parameter was written, or
     /// the model stepped).
     outputs_dirty: bool,
+    /// The declaration index of the first Real output that was not finite when the outputs were
+    /// last computed: a step is refused while one is (see `refresh_outputs`).
+    non_finite_output: Option<u32>,
+    /// See [`real_outputs`].
+    real_outputs: Vec<(RealGetter<M>, u32)>,
     index: ValueReferenceIndex,
     /// The setter of each Real input without bounds, by value reference. Such an input may be
     /// set to any finite value in every state that allows `fmi2SetReal`, with nothing to validate
@@ -181,6 +209,8 @@ impl<M: Model> Instance<M> {
             start_time: 0.0,
             stop_time: None,
             outputs_dirty: true,
+            non_finite_output: None,
+            real_outputs: real_outputs(declaration.variables),
             index: ValueReferenceIndex::build(declaration.variables),
             plain_real_inputs: plain_real_inputs(declaration.variables),
             declaration,
@@ -263,11 +293,35 @@ impl<M: Model> Instance<M> {
 
     // ---- getters ---------------------------------------------------------------------------
 
+    /// Computes the outputs if an input, parameter or the state changed since they were last
+    /// computed, and notes the first Real output that is not finite: one pass over a short
+    /// table of getters, no allocation.
     fn refresh_outputs(&mut self) {
         if self.outputs_dirty {
             self.model.compute_outputs();
             self.outputs_dirty = false;
+            let model = &self.model;
+            self.non_finite_output = self
+                .real_outputs
+                .iter()
+                .find(|(get, _)| !get(model).is_finite())
+                .map(|&(_, i)| i);
         }
+    }
+
+    /// The error for the Real variable `i` of the declaration, whose value is not finite.
+    #[cold]
+    fn non_finite(&self, i: usize) -> CallError {
+        let variable = &self.declaration.variables[i];
+        let value = match variable.value {
+            Value::Real { get, .. } => get(&self.model),
+            _ => f64::NAN,
+        };
+        CallError::error(format!(
+            "\"{}\" (value reference {}) is {value}: the model computes no finite value from the \
+             current inputs, parameters and state",
+            variable.name, variable.value_reference
+        ))
     }
 
     fn unknown(kind: &str, vr: u32) -> CallError {
@@ -293,7 +347,11 @@ impl<M: Model> Instance<M> {
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
             let i = lookup(&self.index.real, *vr).ok_or_else(|| Self::unknown("Real", *vr))?;
             if let Value::Real { get, .. } = self.declaration.variables[i].value {
-                *slot = get(&self.model);
+                let value = get(&self.model);
+                if !value.is_finite() {
+                    return Err(self.non_finite(i));
+                }
+                *slot = value;
             }
         }
         Ok(())
@@ -445,15 +503,7 @@ impl<M: Model> Instance<M> {
         for (&vr, &value) in vrs.iter().zip(values) {
             let i = self.settable(&self.index.real, "Real", vr)?;
             let variable = &self.declaration.variables[i];
-            if !value.is_finite() {
-                return Err(CallError::error(format!(
-                    "cannot set \"{}\" to {value}: values must be finite",
-                    variable.name
-                )));
-            }
-            if let Value::Real { min, max, .. } = variable.value {
-                check_range(variable.name, value, min, max)?;
-            }
+            check_real_value(variable, value)?;
             touches_parameter |= variable.causality == Causality::Parameter;
         }
         self.commit(
@@ -473,15 +523,7 @@ impl<M: Model> Instance<M> {
         for (&vr, &value) in vrs.iter().zip(values) {
             let i = self.settable(&self.index.integer, "Integer", vr)?;
             let variable = &self.declaration.variables[i];
-            match variable.value {
-                Value::Integer { min, max, .. } => {
-                    check_range(variable.name, value, min.map(f64::from), max.map(f64::from))?
-                }
-                Value::Enumeration { type_name, .. } => {
-                    check_enumeration(self.declaration, variable.name, type_name, value)?
-                }
-                _ => {}
-            }
+            check_integer_value(self.declaration, variable, value)?;
             touches_parameter |= variable.causality == Causality::Parameter;
         }
         self.commit(
@@ -547,8 +589,16 @@ impl<M: Model> Instance<M> {
                 "step from {current} by {step} ends at {end}, past the stop time {stop}"
             )));
         }
-        // Outputs of this communication point (direct feedthrough) are part of the step.
+        // Outputs of this communication point (direct feedthrough) are part of the step: a model
+        // must not step on outputs it could not compute.
         self.refresh_outputs();
+        if let Some(i) = self.non_finite_output {
+            let error = self.non_finite(i as usize);
+            return Err(CallError::error(format!(
+                "the step from t = {current} is refused: {}",
+                error.message
+            )));
+        }
         self.model
             .do_step(current, step)
             .map_err(|m| CallError::error(format!("step from t = {current} failed: {m}")))?;
@@ -576,6 +626,39 @@ impl<M: Model> Instance<M> {
         self.stop_time = snapshot.stop_time;
         self.state = snapshot.machine_state;
         self.outputs_dirty = true;
+    }
+}
+
+/// What `fmi2SetReal` demands of a value for `variable` in any state: finite, within its
+/// `min`/`max`.
+fn check_real_value<M>(variable: &Variable<M>, value: f64) -> CallResult {
+    if !value.is_finite() {
+        return Err(CallError::error(format!(
+            "cannot set \"{}\" to {value}: values must be finite",
+            variable.name
+        )));
+    }
+    if let Value::Real { min, max, .. } = variable.value {
+        check_range(variable.name, value, min, max)?;
+    }
+    Ok(())
+}
+
+/// What `fmi2SetInteger` demands of a value for `variable`: within its `min`/`max`, or an item
+/// of its enumeration.
+fn check_integer_value<M>(
+    declaration: &FmuDeclaration<M>,
+    variable: &Variable<M>,
+    value: i32,
+) -> CallResult {
+    match variable.value {
+        Value::Integer { min, max, .. } => {
+            check_range(variable.name, value, min.map(f64::from), max.map(f64::from))
+        }
+        Value::Enumeration { type_name, .. } => {
+            check_enumeration(declaration, variable.name, type_name, value)
+        }
+        _ => Ok(()),
     }
 }
 

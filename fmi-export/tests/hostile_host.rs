@@ -1,5 +1,6 @@
-//! A hostile host, in process, on the test model: size arguments far beyond the FMU's variables.
-//! Each is an `fmi2Error`, and the instance survives `fmi2Reset`.
+//! A hostile host, in process, on the test model: size arguments far beyond the FMU's variables,
+//! huge inputs whose outputs overflow. Each is an `fmi2Error`, and the instance survives
+//! `fmi2Reset`.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 // SAFETY (for every `unsafe` block in this file): the calls pass a live instance and pointers to
 // live locals; where a size exceeds a buffer, the export layer must refuse it before reading.
@@ -12,6 +13,8 @@ use std::ptr;
 
 use common::*;
 use fmi_export::ffi;
+use fmi_export::instance::Instance;
+use fmi_export::logging::Logger;
 use fmi2_abi::*;
 
 type M = Lag;
@@ -154,5 +157,83 @@ fn a_batch_as_large_as_the_variables_is_fine_and_one_more_is_refused() {
         unsafe { ffi::set_debug_logging::<M>(c, 0, 6, categories.as_ptr()) },
         fmi2Status::OK
     );
+    unsafe { ffi::free_instance::<M>(c) };
+}
+
+fn no_callbacks() -> fmi2CallbackFunctions {
+    fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: ptr::null_mut(),
+    }
+}
+
+/// y and u at 1.7e308 each (finite, so the setters take them): y_plus_u = y + u overflows.
+fn overflowing_instance() -> Instance<M> {
+    let logger = Logger::new(no_callbacks(), CString::new("overflow").unwrap(), false);
+    let mut instance = Instance::<M>::new(logger);
+    instance
+        .set_real(&[VR_Y, VR_U], &[1.7e308, 1.7e308])
+        .unwrap();
+    instance.enter_initialization_mode().unwrap();
+    instance.exit_initialization_mode().unwrap();
+    instance
+}
+
+#[test]
+fn a_non_finite_output_is_an_error_naming_it_and_the_step_is_refused() {
+    let mut instance = overflowing_instance();
+    let mut value = [0.0];
+    let error = instance.get_real(&[VR_Y2], &mut value).unwrap_err();
+    assert_eq!(error.status, fmi2Status::Error);
+    assert!(
+        error.message.contains("\"y_plus_u\"") && error.message.contains("inf"),
+        "{}",
+        error.message
+    );
+    assert_eq!(value[0], 0.0, "the non-finite value was written");
+    // The finite variables still read.
+    instance.get_real(&[VR_Y, VR_U], &mut [0.0; 2]).unwrap();
+    // A step on outputs the model could not compute is refused, and changes nothing.
+    let error = instance.do_step(0.0, 0.1).unwrap_err();
+    assert!(error.message.contains("\"y_plus_u\""), "{}", error.message);
+    let mut steps = [-1];
+    instance.get_integer(&[VR_STEPS], &mut steps).unwrap();
+    assert_eq!(steps[0], 0);
+    assert_eq!(instance.model().y, 1.7e308);
+    // Once the input is back in range the outputs are finite and the model steps.
+    instance.set_real(&[VR_U], &[1.0]).unwrap();
+    instance.get_real(&[VR_Y2], &mut value).unwrap();
+    assert_eq!(value[0], 1.7e308 + 1.0);
+    instance.do_step(0.0, 0.1).unwrap();
+}
+
+#[test]
+fn a_non_finite_output_through_the_c_abi_is_fmi2_error_and_reset_recovers() {
+    let c = initialized();
+    // Huge but finite inputs are taken: it is the computed result that is checked.
+    let (vrs, values) = ([VR_U], [1.7e308]);
+    assert_eq!(
+        unsafe { ffi::set_real::<M>(c, vrs.as_ptr(), 1, values.as_ptr()) },
+        fmi2Status::OK
+    );
+    assert_eq!(unsafe { ffi::reset::<M>(c) }, fmi2Status::OK);
+    let (vrs, values) = ([VR_Y, VR_U], [1.7e308, 1.7e308]);
+    assert_eq!(
+        unsafe { ffi::set_real::<M>(c, vrs.as_ptr(), 2, values.as_ptr()) },
+        fmi2Status::OK
+    );
+    unsafe {
+        assert_eq!(ffi::enter_initialization_mode::<M>(c), fmi2Status::OK);
+        assert_eq!(ffi::exit_initialization_mode::<M>(c), fmi2Status::OK);
+    }
+    let mut value = 0.0;
+    assert_eq!(
+        unsafe { ffi::get_real::<M>(c, &VR_Y2, 1, &mut value) },
+        fmi2Status::Error
+    );
+    revive(c, "a non-finite output");
     unsafe { ffi::free_instance::<M>(c) };
 }

@@ -531,6 +531,99 @@ pub fn check_misuse(subject: &Subject, spec: &Spec) -> Result<(), String> {
     Ok(())
 }
 
+/// The Real variables of the subject with the given causality (all with `None`), by name and
+/// value reference.
+fn real_variables(
+    subject: &Subject,
+    causality: Option<model_description::Causality>,
+) -> Vec<(String, u32)> {
+    subject
+        .model_description()
+        .model_variables
+        .iter()
+        .filter(|v| v.kind.base_type() == model_description::BaseType::Real)
+        .filter(|v| causality.is_none_or(|c| v.causality == c))
+        .map(|v| (v.name.clone(), v.value_reference))
+        .collect()
+}
+
+/// Reads every Real variable; `Err` if one comes back non-finite with `fmi2OK`, or refused
+/// otherwise than by an `fmi2Error` whose logged message names the variable. Returns the
+/// refusals.
+fn read_all_reals(
+    instance: &mut Instance,
+    variables: &[(String, u32)],
+    what: &str,
+) -> Result<Vec<String>, String> {
+    let mut refusals = Vec::new();
+    for (name, vr) in variables {
+        let mut value = [0.0];
+        match instance.get_real(&[*vr], &mut value) {
+            Ok(()) if value[0].is_finite() => {}
+            Ok(()) => {
+                return Err(format!(
+                    "{what}: fmi2GetReal(\"{name}\") returned {} with fmi2OK",
+                    value[0]
+                ));
+            }
+            Err(e) if e.status() == Some(fmi2Status::Error) => {
+                let message = instance.last_logged_message().unwrap_or_default();
+                if !message.contains(&format!("\"{name}\"")) {
+                    return Err(format!(
+                        "{what}: fmi2GetReal(\"{name}\") refused without naming it: {message}"
+                    ));
+                }
+                refusals.push(format!("{what}: {message}"));
+            }
+            Err(e) => return Err(format!("{what}: fmi2GetReal(\"{name}\"): {e}")),
+        }
+    }
+    Ok(refusals)
+}
+
+/// Sets each Real input in turn to +-1e308 (finite: setters take it) on an initialized
+/// instance, reads every Real variable and, if none was refused, takes a step and reads them
+/// again: no value comes back
+/// non-finite with `fmi2OK`; a refusal is an `fmi2Error` naming the variable, and `fmi2Reset`
+/// revives the instance. Returns every refusal's message, prefixed with the input and value.
+pub fn check_huge_inputs(subject: &Subject, spec: &Spec) -> Result<Vec<String>, String> {
+    let inputs = real_variables(subject, Some(model_description::Causality::Input));
+    let variables = real_variables(subject, None);
+    let mut refusals = Vec::new();
+    for (input, vr) in &inputs {
+        for value in [1e308, -1e308] {
+            let what = format!("{input} = {value:e}");
+            let mut instance = subject.initialized("huge-input", None, &[])?;
+            instance
+                .set_real(&[*vr], &[value])
+                .map_err(|e| format!("{what}: a finite value is refused: {e}"))?;
+            let read = read_all_reals(&mut instance, &variables, &what)?;
+            if !read.is_empty() {
+                // A refusal left the instance in the error state: no step.
+                refusals.extend(read);
+                revive(subject, spec, &mut instance, &what)?;
+                continue;
+            }
+            match instance.do_step(0.0, 0.01, false) {
+                Ok(()) => {
+                    let after = format!("{what}, after a step");
+                    refusals.extend(read_all_reals(&mut instance, &variables, &after)?);
+                }
+                Err(e) if e.status() == Some(fmi2Status::Error) => {
+                    let message = instance.last_logged_message().unwrap_or_default();
+                    if message.is_empty() {
+                        return Err(format!("{what}: fmi2DoStep refused without a message"));
+                    }
+                    refusals.push(format!("{what}: {message}"));
+                }
+                Err(e) => return Err(format!("{what}: fmi2DoStep: {e}")),
+            }
+            revive(subject, spec, &mut instance, &what)?;
+        }
+    }
+    Ok(refusals)
+}
+
 /// A parameter value the model cannot work with is refused at `fmi2ExitInitializationMode`.
 pub fn check_invalid_parameter(subject: &Subject, spec: &Spec) -> Result<(), String> {
     let mut instance = subject.instantiate("invalid-parameter")?;
@@ -739,6 +832,11 @@ macro_rules! c_abi_tests {
         #[test]
         fn every_misuse_is_an_error_and_the_instance_survives_reset() {
             $crate::check_misuse(&$subject, &$spec).unwrap();
+        }
+
+        #[test]
+        fn huge_inputs_never_give_a_non_finite_value_with_ok() {
+            $crate::check_huge_inputs(&$subject, &$spec).unwrap();
         }
 
         #[test]

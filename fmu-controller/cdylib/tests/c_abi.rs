@@ -65,3 +65,27 @@ fn instances_on_two_threads_are_independent_and_correct() {
         assert!(same, "{set:?}: the FMU differs from the model");
     }
 }
+
+/// Issue 11, finding 8: with x[4], x[7], x[8] or psi_ref at 1e308 the law's outputs are NaN or
+/// infinite; `fmi2GetReal` answered them with fmi2OK before any step. Each is now an fmi2Error
+/// that names the output.
+#[test]
+fn huge_measurements_make_the_law_outputs_an_error_naming_them() {
+    let refusals = fmu_conformance::check_huge_inputs(&subject(), &SPEC).unwrap();
+    for (input, output) in [
+        ("x[4]", "u1"),
+        ("x[7]", "u2"),
+        ("x[8]", "u2"),
+        ("psi_ref", "u1"),
+        ("x[4]", "sigma_h"),
+    ] {
+        let prefix = format!("{input} = 1e308: ");
+        let named = format!("\"{output}\"");
+        assert!(
+            refusals
+                .iter()
+                .any(|r| r.starts_with(&prefix) && r.contains(&named)),
+            "no refusal of {output} with {input} = 1e308 among {refusals:#?}"
+        );
+    }
+}
