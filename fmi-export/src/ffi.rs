@@ -664,9 +664,8 @@ pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> 
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c) };
     guard(handle, Call::SetFmuState, |h| {
-        let snapshot = registered(h, state)?.clone();
-        h.instance.restore(&snapshot);
-        Ok(())
+        let snapshot = registered(h, state)?;
+        h.instance.restore(snapshot)
     })
 }
 

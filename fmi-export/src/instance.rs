@@ -4,7 +4,8 @@
 //!
 //! Failing calls return a [`CallError`] and leave the model's data as it was: setters check every
 //! value reference and value of a batch before writing any; `do_step` relies on the model's
-//! promise to stay unchanged on error; a rejected tunable-parameter change is rolled back.
+//! promise to stay unchanged on error; a rejected tunable-parameter change is rolled back; a
+//! restored FMU state is checked as a whole before it replaces anything.
 //!
 //! No call returns a non-finite Real with `fmi2OK`: setters refuse NaN and infinities, and what
 //! the model computes is checked where it leaves the FMU. Every Real output is checked once each
@@ -18,7 +19,7 @@ use model_description::BaseType;
 use crate::declaration::{Causality, FmuDeclaration, Initial, Value, Variability, Variable};
 use crate::logging::{Category, Logger};
 use crate::model::Model;
-use crate::snapshot::Snapshot;
+use crate::snapshot::{STOP_TOLERANCE, Snapshot};
 use crate::state_machine::MachineState;
 
 /// Why a call failed: the status to return and the message to log.
@@ -583,7 +584,7 @@ impl<M: Model> Instance<M> {
         }
         let end = current + step;
         if let Some(stop) = self.stop_time
-            && end > stop + 1e-9 * stop.abs().max(1.0)
+            && end > stop + STOP_TOLERANCE * stop.abs().max(1.0)
         {
             return Err(CallError::error(format!(
                 "step from {current} by {step} ends at {end}, past the stop time {stop}"
@@ -619,19 +620,26 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    pub fn restore(&mut self, snapshot: &Snapshot<M>) {
+    /// Makes `snapshot` the instance's state, after checking it as a whole with
+    /// [`Snapshot::validate`] (the rules of the setters and of initialization). On `Err` nothing
+    /// changed.
+    pub fn restore(&mut self, snapshot: &Snapshot<M>) -> CallResult {
+        snapshot
+            .validate()
+            .map_err(|message| CallError::error(format!("the FMU state is refused: {message}")))?;
         self.model = snapshot.model.clone();
         self.time = snapshot.time;
         self.start_time = snapshot.start_time;
         self.stop_time = snapshot.stop_time;
         self.state = snapshot.machine_state;
         self.outputs_dirty = true;
+        Ok(())
     }
 }
 
 /// What `fmi2SetReal` demands of a value for `variable` in any state: finite, within its
 /// `min`/`max`.
-fn check_real_value<M>(variable: &Variable<M>, value: f64) -> CallResult {
+pub(crate) fn check_real_value<M>(variable: &Variable<M>, value: f64) -> CallResult {
     if !value.is_finite() {
         return Err(CallError::error(format!(
             "cannot set \"{}\" to {value}: values must be finite",
@@ -646,7 +654,7 @@ fn check_real_value<M>(variable: &Variable<M>, value: f64) -> CallResult {
 
 /// What `fmi2SetInteger` demands of a value for `variable`: within its `min`/`max`, or an item
 /// of its enumeration.
-fn check_integer_value<M>(
+pub(crate) fn check_integer_value<M>(
     declaration: &FmuDeclaration<M>,
     variable: &Variable<M>,
     value: i32,

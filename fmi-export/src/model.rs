@@ -45,4 +45,14 @@ pub trait Model: Clone + Send + Sized + 'static {
 
     /// Reads what `save` wrote. Called on a model built by `new`.
     fn load(&mut self, input: &mut StateReader<'_>) -> Result<(), String>;
+
+    /// Checks what a restored FMU state holds beyond its variables (internal states, flags):
+    /// finite and consistent, as the model's own steps would leave it. The export layer checks
+    /// the variables (by their setters' rules) and, after initialization, [`Model::validate`];
+    /// a serialized state can be forged, so `load` alone is not enough. Called by
+    /// `fmi2SetFMUstate` and `fmi2DeSerializeFMUstate` (an `Err` refuses the state). The
+    /// default accepts: right for a model whose whole state is its variables.
+    fn validate_internal_state(&self) -> Result<(), String> {
+        Ok(())
+    }
 }

@@ -11,7 +11,11 @@
 //! checksum     u64      FNV-1a 64 of every byte before it
 //! ```
 //! Deserialization checks every field: a buffer of the wrong length, of another model or
-//! interface, or with a bad checksum is rejected with a message, never half-read.
+//! interface, or with a bad checksum is rejected with a message, never half-read. The checksum
+//! only detects corruption: anyone can recompute it, so what a buffer holds is then checked like
+//! any other host input ([`Snapshot::validate`]: the rules of the setters and of
+//! initialization, finite times, the model's own check of its internal state). The same check
+//! applies to an in-memory state at `fmi2SetFMUstate`.
 
 /// Serialized-state format version; bump it when the layout changes.
 pub const FORMAT_VERSION: u32 = 1;
@@ -157,6 +161,8 @@ pub fn fnv1a64(bytes: &[u8]) -> u64 {
     hash
 }
 
+use crate::declaration::Value;
+use crate::instance::{check_integer_value, check_real_value};
 use crate::model::Model;
 use crate::state_machine::MachineState;
 
@@ -195,7 +201,8 @@ impl<M: Model> Snapshot<M> {
         out.into_bytes()
     }
 
-    /// Reads a serialized state, checking every field (see the module docs).
+    /// Reads a serialized state, checking every field and then the contents as a whole
+    /// ([`Snapshot::validate`]); see the module docs.
     pub fn deserialize(bytes: &[u8], guid: &str) -> Result<Self, String> {
         let identifier = M::declaration().model_identifier;
         if bytes.len() < MAGIC.len() + 8 || &bytes[..MAGIC.len()] != MAGIC {
@@ -256,12 +263,92 @@ impl<M: Model> Snapshot<M> {
                 r.remaining()
             ));
         }
-        Ok(Self {
+        let snapshot = Self {
             model,
             time,
             start_time,
             stop_time: has_stop.then_some(stop),
             machine_state,
-        })
+        };
+        snapshot
+            .validate()
+            .map_err(|message| format!("serialized FMU state is refused: {message}"))?;
+        Ok(snapshot)
+    }
+
+    /// Checks a state before it becomes an instance's, by the rules every other way into an
+    /// instance follows:
+    /// - times as `fmi2SetupExperiment` and `fmi2DoStep` leave them: finite, the time not before
+    ///   the start time nor past the stop time;
+    /// - a machine state an instance can be saved in (never `fatal`);
+    /// - every variable with a setter holds a value its setter takes (finite, within `min`/`max`,
+    ///   an enumeration item), whatever the machine state;
+    /// - after initialization (`stepComplete` and the states after it, `error` excepted: a failed
+    ///   initialization ends there), the parameters pass [`Model::validate`], as at
+    ///   `fmi2ExitInitializationMode`;
+    /// - [`Model::validate_internal_state`] accepts what no variable shows.
+    pub fn validate(&self) -> Result<(), String> {
+        let declaration = M::declaration();
+        if !self.start_time.is_finite() || !self.time.is_finite() {
+            return Err(format!(
+                "its time ({}) and start time ({}) must be finite",
+                self.time, self.start_time
+            ));
+        }
+        if self.time < self.start_time {
+            return Err(format!(
+                "its time {} is before its start time {}",
+                self.time, self.start_time
+            ));
+        }
+        if let Some(stop) = self.stop_time
+            && !(stop.is_finite()
+                && stop >= self.start_time
+                && self.time <= stop + STOP_TOLERANCE * stop.abs().max(1.0))
+        {
+            return Err(format!(
+                "its stop time {stop} must be finite, not before its start time {} and not \
+                 before its time {}",
+                self.start_time, self.time
+            ));
+        }
+        if self.machine_state == MachineState::Fatal {
+            return Err("an FMU state cannot be in state fatal".to_string());
+        }
+        for variable in declaration.variables {
+            let checked = match variable.value {
+                Value::Real {
+                    get, set: Some(_), ..
+                } => check_real_value(variable, get(&self.model)),
+                Value::Integer {
+                    get, set: Some(_), ..
+                }
+                | Value::Enumeration {
+                    get, set: Some(_), ..
+                } => check_integer_value(declaration, variable, get(&self.model)),
+                _ => Ok(()),
+            };
+            checked
+                .map_err(|error| format!("it holds a value no setter takes: {}", error.message))?;
+        }
+        let initialized = matches!(
+            self.machine_state,
+            MachineState::StepComplete
+                | MachineState::StepFailed
+                | MachineState::StepCanceled
+                | MachineState::Terminated
+        );
+        if initialized {
+            self.model.validate().map_err(|message| {
+                format!(
+                    "in state {} its parameters must pass initialization's check: {message}",
+                    self.machine_state
+                )
+            })?;
+        }
+        self.model.validate_internal_state()
     }
 }
+
+/// Relative tolerance of a step's end past the stop time (as in `Instance::do_step`).
+pub(crate) const STOP_TOLERANCE: f64 = 1e-9;

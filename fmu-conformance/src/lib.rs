@@ -716,6 +716,155 @@ pub fn check_fmu_state(subject: &Subject, spec: &Spec) -> Result<(), String> {
     Ok(())
 }
 
+/// Where the payload of a serialized state of `fmi_export` starts (layout in
+/// `fmi_export::snapshot`), if the header is complete.
+fn payload_start(bytes: &[u8]) -> Option<usize> {
+    let length = |at: usize| -> Option<usize> {
+        let field = bytes.get(at..at + 4)?;
+        Some(u32::from_le_bytes(field.try_into().ok()?) as usize)
+    };
+    let identifier = 8 + 4;
+    let guid = identifier + 4 + length(identifier)?;
+    let start = guid + 4 + length(guid)? + 8;
+    (start < bytes.len()).then_some(start)
+}
+
+/// Recomputes the checksum of a serialized state (its last 8 bytes): what a forger does.
+fn reseal(bytes: &mut [u8]) {
+    let body = bytes.len().saturating_sub(8);
+    let checksum = fmi_export::snapshot::fnv1a64(&bytes[..body]);
+    bytes[body..].copy_from_slice(&checksum.to_le_bytes());
+}
+
+/// Serialized states whose contents were changed and whose checksum was recomputed (time NaN,
+/// state fatal, the fixed parameter at the value initialization refuses) are refused with a
+/// logged `fmi2Error`; the instance's data is as before, and a state it saved earlier restores
+/// and continues bit for bit as before.
+pub fn check_forged_states(subject: &Subject, spec: &Spec) -> Result<(), String> {
+    check_forged_parameters(subject, spec, &[(spec.fixed_parameter, spec.invalid_value)])
+}
+
+/// [`check_forged_states`] with each of `parameters` forged in turn to its value (one that
+/// `fmi2ExitInitializationMode` refuses), besides time = NaN and state fatal.
+pub fn check_forged_parameters(
+    subject: &Subject,
+    spec: &Spec,
+    parameters: &[(&str, f64)],
+) -> Result<(), String> {
+    check_forged(subject, spec, parameters, false)
+}
+
+/// [`check_forged_states`], plus the last 8 bytes the model saved set to a NaN: for a model
+/// whose `save` ends with a Real of its internal state (both of ours do), which no variable
+/// shows and only `Model::validate_internal_state` can refuse.
+pub fn check_forged_internal_state(subject: &Subject, spec: &Spec) -> Result<(), String> {
+    check_forged(subject, spec, &[], true)
+}
+
+fn check_forged(
+    subject: &Subject,
+    spec: &Spec,
+    parameters: &[(&str, f64)],
+    last_real: bool,
+) -> Result<(), String> {
+    let fail = |e: FmiError| e.to_string();
+    let mut instance = subject.instantiate("forged-state")?;
+    instance.setup_experiment(None, 0.0, None).map_err(fail)?;
+    instance.enter_initialization_mode().map_err(fail)?;
+    // Values of the parameters that no other variable holds, so that their bytes can be found.
+    let mut marked = Vec::with_capacity(parameters.len());
+    for &(name, _) in parameters {
+        let vr = subject.vr(name)?;
+        let mut start = [0.0];
+        instance.get_real(&[vr], &mut start).map_err(fail)?;
+        let value = if start[0] == 0.0 {
+            1e-9
+        } else {
+            start[0] * (1.0 + 1e-9)
+        };
+        instance.set_real(&[vr], &[value]).map_err(fail)?;
+        marked.push(value);
+    }
+    instance.exit_initialization_mode().map_err(fail)?;
+    let h = 0.01;
+    run(subject, spec, &mut instance, 0.0, h, 3)?;
+    let kept = instance.get_fmu_state().map_err(fail)?;
+    let valid = instance.serialize_fmu_state(&kept).map_err(fail)?;
+    let continuation = |instance: &mut Instance| -> Result<Vec<u64>, String> {
+        instance.reset().map_err(fail)?;
+        instance.set_fmu_state(&kept).map_err(fail)?;
+        let outputs = run(subject, spec, instance, 3.0 * h, h, 5)?;
+        Ok(outputs.into_iter().map(f64::to_bits).collect())
+    };
+    let expected = continuation(&mut instance)?;
+    instance.set_fmu_state(&kept).map_err(fail)?;
+
+    let forge = |at: usize, value: &[u8]| {
+        let mut bytes = valid.clone();
+        bytes[at..at + value.len()].copy_from_slice(value);
+        reseal(&mut bytes);
+        bytes
+    };
+    let payload = payload_start(&valid).ok_or("the serialized state has no payload")?;
+    let mut cases = vec![
+        (
+            "time = NaN".to_string(),
+            forge(payload + 5, &f64::NAN.to_le_bytes()),
+        ),
+        (
+            "machine state fatal".to_string(),
+            forge(payload + 1, &7u32.to_le_bytes()),
+        ),
+    ];
+    if last_real {
+        let at = valid.len().saturating_sub(16);
+        cases.push((
+            "the model's last saved Real = NaN".to_string(),
+            forge(at, &f64::NAN.to_le_bytes()),
+        ));
+    }
+    for (&(name, invalid), value) in parameters.iter().zip(&marked) {
+        let bytes = value.to_le_bytes();
+        let found: Vec<usize> = (payload..valid.len().saturating_sub(8))
+            .filter(|&at| valid[at..at + 8] == bytes)
+            .collect();
+        let [at] = found[..] else {
+            return Err(format!(
+                "{name} = {value} is in the serialized state {} times, expected once",
+                found.len()
+            ));
+        };
+        cases.push((
+            format!("{name} = {invalid}"),
+            forge(at, &invalid.to_le_bytes()),
+        ));
+    }
+    for (what, bytes) in cases {
+        let what = format!("a forged serialized state ({what}, checksum recomputed)");
+        let output_before = get(subject, &mut instance, spec.output)?;
+        expect_error(&what, instance.deserialize_fmu_state(&bytes), &instance)?;
+        let output_after = get(subject, &mut instance, spec.output)?;
+        if output_after.to_bits() != output_before.to_bits() {
+            return Err(format!(
+                "{what}: {} changed from {output_before} to {output_after}",
+                spec.output
+            ));
+        }
+        if continuation(&mut instance)? != expected {
+            return Err(format!(
+                "{what}: the state saved before continues differently"
+            ));
+        }
+        instance.set_fmu_state(&kept).map_err(fail)?;
+    }
+    let restored = instance
+        .deserialize_fmu_state(&valid)
+        .map_err(|e| format!("the unforged state: {e}"))?;
+    instance.free_fmu_state(restored).map_err(fail)?;
+    instance.free_fmu_state(kept).map_err(fail)?;
+    Ok(())
+}
+
 /// Environment variables of the cross-process check.
 const CHILD_STATE: &str = "FMU_CONFORMANCE_CHILD_STATE";
 const CHILD_OUTPUT: &str = "FMU_CONFORMANCE_CHILD_OUTPUT";
@@ -847,6 +996,11 @@ macro_rules! c_abi_tests {
         #[test]
         fn fmu_state_gives_bit_identical_continuations() {
             $crate::check_fmu_state(&$subject, &$spec).unwrap();
+        }
+
+        #[test]
+        fn forged_fmu_states_are_refused_and_nothing_is_lost() {
+            $crate::check_forged_states(&$subject, &$spec).unwrap();
         }
 
         #[test]

@@ -267,6 +267,16 @@ impl Model for FiscFmu {
         self.compute_outputs();
         Ok(())
     }
+
+    /// The internal states (z, Xhat, Ahat of both subsystems) must be finite, as every step
+    /// leaves them (`do_step` refuses a step that would not).
+    fn validate_internal_state(&self) -> Result<(), String> {
+        if self.controller.state.is_finite() {
+            Ok(())
+        } else {
+            Err("the FISC's internal state (z, Xhat, Ahat) must be finite".to_string())
+        }
+    }
 }
 
 /// The variables `save` and `load` cover: every one with a setter (parameters and inputs).

@@ -610,4 +610,17 @@ impl Model for Ce150Fmu {
         *self = restored;
         Ok(())
     }
+
+    /// The one value a restored state holds beyond the variables (which the export layer checks
+    /// by their setters' rules): the model's time, which must be finite.
+    fn validate_internal_state(&self) -> Result<(), String> {
+        if self.time.is_finite() {
+            Ok(())
+        } else {
+            Err(format!(
+                "the CE150's time must be finite, got {}",
+                self.time
+            ))
+        }
+    }
 }

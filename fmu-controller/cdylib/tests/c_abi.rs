@@ -89,3 +89,21 @@ fn huge_measurements_make_the_law_outputs_an_error_naming_them() {
         );
     }
 }
+
+/// Issue 11, finding 9: a serialized state with Phi_h = 0 or lambda_h = -1 (checksum recomputed)
+/// was restored and stepped with fmi2OK, although the setters and initialization refuse them.
+#[test]
+fn forged_states_with_parameters_initialization_refuses_are_refused() {
+    fmu_conformance::check_forged_parameters(
+        &subject(),
+        &SPEC,
+        &[("Phi_h", 0.0), ("lambda_h", -1.0), ("gamma_h", -1.0)],
+    )
+    .unwrap();
+}
+
+/// A forged state whose last internal value is NaN is refused by the model's own check.
+#[test]
+fn a_forged_state_with_a_non_finite_internal_value_is_refused() {
+    fmu_conformance::check_forged_internal_state(&subject(), &SPEC).unwrap();
+}

@@ -58,3 +58,17 @@ fn instances_on_two_threads_are_independent_and_correct() {
         assert!(same, "T1 = {}: the FMU differs from the model", set[0].1);
     }
 }
+
+/// Issue 11, finding 9: a serialized state with I_psi = -1 (checksum recomputed) was restored and
+/// stepped with fmi2OK, although initialization refuses it.
+#[test]
+fn forged_states_with_parameters_initialization_refuses_are_refused() {
+    fmu_conformance::check_forged_parameters(&subject(), &SPEC, &[("I_psi", -1.0), ("T2", 0.0)])
+        .unwrap();
+}
+
+/// A forged state whose last internal value is NaN is refused by the model's own check.
+#[test]
+fn a_forged_state_with_a_non_finite_internal_value_is_refused() {
+    fmu_conformance::check_forged_internal_state(&subject(), &SPEC).unwrap();
+}
