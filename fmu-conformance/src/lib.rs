@@ -865,6 +865,152 @@ fn check_forged(
     Ok(())
 }
 
+/// Every function of `subject`'s library that takes a component, given an initialized
+/// instance of `foreign` (another FMU, loaded in the same process), answers `fmi2Error`
+/// (`fmi2FreeInstance` returns nothing and must leave it), and the foreign instance then
+/// continues bit for bit like an instance nobody touched. Run under valgrind, it also shows
+/// that only the foreign block's first word is read.
+pub fn check_foreign_instance(
+    subject: &Subject,
+    foreign: &Subject,
+    foreign_spec: &Spec,
+) -> Result<(), String> {
+    let h = 0.01;
+    let mut victim = foreign.initialized("foreign", None, &[])?;
+    let mut untouched = foreign.initialized("untouched", None, &[])?;
+    let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+    if bits(run(foreign, foreign_spec, &mut victim, 0.0, h, 3)?)
+        != bits(run(foreign, foreign_spec, &mut untouched, 0.0, h, 3)?)
+    {
+        return Err("two fresh instances of the foreign FMU differ".to_string());
+    }
+    let (c, _) = victim.raw();
+    let f = subject.fmu.functions();
+    let vr = [0u32];
+    let (mut real, mut integer, mut boolean) = ([0.0], [0], [fmi2False]);
+    let mut string: [fmi2String; 1] = [ptr::null()];
+    let category = c"logAll".as_ptr();
+    let mut state: fmi2FMUstate = ptr::null_mut();
+    let (mut size, mut bytes) = (0usize, [0 as fmi2Byte; 64]);
+    let mut status = fmi2Status::OK;
+    let v = vr.as_ptr();
+    // SAFETY: `c` is a live component of another FMU, which each function must refuse after
+    // reading its first word; every other pointer is to a live local with the announced length.
+    let statuses = unsafe {
+        [
+            (
+                "fmi2SetDebugLogging",
+                (f.fmi2SetDebugLogging)(c, fmi2True, 1, &category),
+            ),
+            (
+                "fmi2SetupExperiment",
+                (f.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0),
+            ),
+            (
+                "fmi2EnterInitializationMode",
+                (f.fmi2EnterInitializationMode)(c),
+            ),
+            (
+                "fmi2ExitInitializationMode",
+                (f.fmi2ExitInitializationMode)(c),
+            ),
+            ("fmi2DoStep", (f.fmi2DoStep)(c, 3.0 * h, h, fmi2True)),
+            ("fmi2CancelStep", (f.fmi2CancelStep)(c)),
+            ("fmi2GetReal", (f.fmi2GetReal)(c, v, 1, real.as_mut_ptr())),
+            ("fmi2SetReal", (f.fmi2SetReal)(c, v, 1, real.as_ptr())),
+            (
+                "fmi2GetInteger",
+                (f.fmi2GetInteger)(c, v, 1, integer.as_mut_ptr()),
+            ),
+            (
+                "fmi2SetInteger",
+                (f.fmi2SetInteger)(c, v, 1, integer.as_ptr()),
+            ),
+            (
+                "fmi2GetBoolean",
+                (f.fmi2GetBoolean)(c, v, 1, boolean.as_mut_ptr()),
+            ),
+            (
+                "fmi2SetBoolean",
+                (f.fmi2SetBoolean)(c, v, 1, boolean.as_ptr()),
+            ),
+            (
+                "fmi2GetString",
+                (f.fmi2GetString)(c, v, 1, string.as_mut_ptr()),
+            ),
+            ("fmi2SetString", (f.fmi2SetString)(c, v, 1, string.as_ptr())),
+            ("fmi2GetFMUstate", (f.fmi2GetFMUstate)(c, &mut state)),
+            ("fmi2SetFMUstate", (f.fmi2SetFMUstate)(c, state)),
+            ("fmi2FreeFMUstate", (f.fmi2FreeFMUstate)(c, &mut state)),
+            (
+                "fmi2SerializedFMUstateSize",
+                (f.fmi2SerializedFMUstateSize)(c, state, &mut size),
+            ),
+            (
+                "fmi2SerializeFMUstate",
+                (f.fmi2SerializeFMUstate)(c, state, bytes.as_mut_ptr(), bytes.len()),
+            ),
+            (
+                "fmi2DeSerializeFMUstate",
+                (f.fmi2DeSerializeFMUstate)(c, bytes.as_ptr(), bytes.len(), &mut state),
+            ),
+            (
+                "fmi2GetDirectionalDerivative",
+                (f.fmi2GetDirectionalDerivative)(c, v, 1, v, 1, real.as_ptr(), real.as_mut_ptr()),
+            ),
+            (
+                "fmi2SetRealInputDerivatives",
+                (f.fmi2SetRealInputDerivatives)(c, v, 1, integer.as_ptr(), real.as_ptr()),
+            ),
+            (
+                "fmi2GetRealOutputDerivatives",
+                (f.fmi2GetRealOutputDerivatives)(c, v, 1, integer.as_ptr(), real.as_mut_ptr()),
+            ),
+            (
+                "fmi2GetStatus",
+                (f.fmi2GetStatus)(c, fmi2StatusKind::DoStepStatus, &mut status),
+            ),
+            (
+                "fmi2GetRealStatus",
+                (f.fmi2GetRealStatus)(c, fmi2StatusKind::LastSuccessfulTime, &mut real[0]),
+            ),
+            (
+                "fmi2GetIntegerStatus",
+                (f.fmi2GetIntegerStatus)(c, fmi2StatusKind::DoStepStatus, &mut integer[0]),
+            ),
+            (
+                "fmi2GetBooleanStatus",
+                (f.fmi2GetBooleanStatus)(c, fmi2StatusKind::Terminated, &mut boolean[0]),
+            ),
+            (
+                "fmi2GetStringStatus",
+                (f.fmi2GetStringStatus)(c, fmi2StatusKind::PendingStatus, &mut string[0]),
+            ),
+            ("fmi2Terminate", (f.fmi2Terminate)(c)),
+            ("fmi2Reset", (f.fmi2Reset)(c)),
+        ]
+    };
+    // SAFETY: as above; the foreign instance must survive it.
+    unsafe { (f.fmi2FreeInstance)(c) };
+    if let Some((name, status)) = statuses.iter().find(|(_, s)| *s != fmi2Status::Error) {
+        return Err(format!(
+            "{name} given an instance of {} answered {}, not fmi2Error",
+            foreign.model_description().model_name,
+            status.name()
+        ));
+    }
+    if !state.is_null() {
+        return Err("a function handed out an FMU state for a foreign instance".to_string());
+    }
+    let after = bits(run(foreign, foreign_spec, &mut victim, 3.0 * h, h, 5)?);
+    if after != bits(run(foreign, foreign_spec, &mut untouched, 3.0 * h, h, 5)?) {
+        return Err(
+            "the foreign instance continues differently after the refused calls".to_string(),
+        );
+    }
+    Ok(())
+}
+
 /// Environment variables of the cross-process check.
 const CHILD_STATE: &str = "FMU_CONFORMANCE_CHILD_STATE";
 const CHILD_OUTPUT: &str = "FMU_CONFORMANCE_CHILD_OUTPUT";

@@ -6,6 +6,7 @@ use fmi_export::Model;
 use fmu_conformance::{Spec, Subject};
 use fmu_controller::FiscFmu;
 use fmu_controller::presets::PresetValue;
+use fmu_plant::Ce150Fmu;
 
 /// x[1] held off its reference makes the integral state, sigma and u move every step.
 const SPEC: Spec = Spec {
@@ -106,4 +107,33 @@ fn forged_states_with_parameters_initialization_refuses_are_refused() {
 #[test]
 fn a_forged_state_with_a_non_finite_internal_value_is_refused() {
     fmu_conformance::check_forged_internal_state(&subject(), &SPEC).unwrap();
+}
+
+/// The CE150's inputs and outputs for the conformance checks (as in its own c_abi tests).
+const CE150_SPEC: Spec = Spec {
+    input: "u1",
+    input_value: 0.6,
+    output: "x[1]",
+    calculated_output: "psi",
+    fixed_parameter: "T1",
+    invalid_value: -0.1,
+};
+
+/// The CE150 library, loaded next to FISC's (cargo builds it for this crate's tests: it is a
+/// dev-dependency that the tests never link).
+fn ce150() -> Subject {
+    let xml = fmi_export::describe::model_description::<Ce150Fmu>()
+        .unwrap()
+        .to_xml();
+    Subject::from_cargo_build("ce150_fmu", &xml).unwrap()
+}
+
+/// Issue 11, finding 11: both models used one tag at an offset inside their struct, so checking
+/// a CE150 handle given to FISC read 1,096 bytes past the end of CE150's block. Each library now
+/// refuses the other's instance by its first word, and leaves it intact.
+#[test]
+fn an_instance_of_the_other_fmu_is_refused_by_every_function() {
+    let (fisc, ce150) = (subject(), ce150());
+    fmu_conformance::check_foreign_instance(&fisc, &ce150, &CE150_SPEC).unwrap();
+    fmu_conformance::check_foreign_instance(&ce150, &fisc, &SPEC).unwrap();
 }
