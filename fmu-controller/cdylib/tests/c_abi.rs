@@ -26,6 +26,7 @@ fn subject() -> Subject {
 }
 
 fmu_conformance::c_abi_tests!(subject(), SPEC);
+fmu_conformance::call_sequence_tests!(subject(), SPEC);
 
 /// Two controllers with different gains, on two threads at once, each give what the model gives
 /// in process with its parameters, bit for bit.

@@ -23,6 +23,7 @@ fn subject() -> Subject {
 }
 
 fmu_conformance::c_abi_tests!(subject(), SPEC);
+fmu_conformance::call_sequence_tests!(subject(), SPEC);
 
 /// Two instances with different parameters, on two threads at once, each give the trajectory the
 /// model gives in process with its parameters (bit for bit: same code, same operations).
