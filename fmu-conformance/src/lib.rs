@@ -12,6 +12,8 @@
 //! description, so `cargo test` checks the very library it just built.
 
 pub mod allocations;
+pub mod deserializer;
+pub mod sequences;
 
 use std::ffi::CString;
 use std::path::PathBuf;
@@ -384,6 +386,21 @@ fn misuses() -> Vec<(&'static str, Misuse)> {
         ("a NULL value array with nvr = 1", |_, _, i| {
             raw_status(i, RawMisuse::NullValues)
         }),
+        ("fmi2SetBoolean with nvr = 2^40", |_, _, i| {
+            raw_status(i, RawMisuse::HugeSetBoolean)
+        }),
+        ("fmi2GetReal with nvr = 2^40", |_, _, i| {
+            raw_status(i, RawMisuse::HugeGetReal)
+        }),
+        ("fmi2SetReal with nvr = 2^40", |_, _, i| {
+            raw_status(i, RawMisuse::HugeSetReal)
+        }),
+        ("fmi2SetDebugLogging with nCategories = 2^40", |_, _, i| {
+            raw_status(i, RawMisuse::HugeDebugLogging)
+        }),
+        ("fmi2DeSerializeFMUstate with size = 2^40", |_, _, i| {
+            raw_status(i, RawMisuse::HugeDeserialize)
+        }),
         ("a NULL FMU state to restore", |_, _, i| {
             raw_status(i, RawMisuse::NullState)
         }),
@@ -401,10 +418,18 @@ fn vr(subject: &Subject, name: &str) -> u32 {
     subject.vr(name).unwrap_or(u32::MAX)
 }
 
+/// A size argument no FMU has that many of: 2^40.
+const HUGE: usize = 1 << 40;
+
 #[derive(Clone, Copy)]
 enum RawMisuse {
     NullVr,
     NullValues,
+    HugeSetBoolean,
+    HugeGetReal,
+    HugeSetReal,
+    HugeDebugLogging,
+    HugeDeserialize,
     NullState,
     ForeignState,
     WrongSize,
@@ -422,6 +447,24 @@ fn raw_status(instance: &mut Instance, misuse: RawMisuse) -> Result<(), FmiError
             let vr = 0u32;
             // SAFETY: value is NULL on purpose; vr points at one value reference.
             unsafe { (f.fmi2SetReal)(c, &vr, 1, ptr::null()) }
+        }
+        // SAFETY: the size is 2^40 on purpose, behind one-element buffers (here and in the four
+        // Huge cases below): the FMU must refuse it before touching or allocating the elements.
+        RawMisuse::HugeSetBoolean => unsafe { (f.fmi2SetBoolean)(c, &0, HUGE, &fmi2True) },
+        // SAFETY: as above.
+        RawMisuse::HugeGetReal => unsafe { (f.fmi2GetReal)(c, &0, HUGE, &mut 0.0) },
+        // SAFETY: as above.
+        RawMisuse::HugeSetReal => unsafe { (f.fmi2SetReal)(c, &0, HUGE, &0.0) },
+        RawMisuse::HugeDebugLogging => {
+            let category = c"logAll".as_ptr();
+            // SAFETY: as above, with one category name.
+            unsafe { (f.fmi2SetDebugLogging)(c, fmi2True, HUGE, &category) }
+        }
+        RawMisuse::HugeDeserialize => {
+            let bytes = [0 as fmi2Byte; 16];
+            let mut state: fmi2FMUstate = ptr::null_mut();
+            // SAFETY: as above, with 16 bytes and a writable state slot.
+            unsafe { (f.fmi2DeSerializeFMUstate)(c, bytes.as_ptr(), HUGE, &mut state) }
         }
         // SAFETY: a NULL state on purpose.
         RawMisuse::NullState => unsafe { (f.fmi2SetFMUstate)(c, ptr::null_mut()) },
@@ -488,6 +531,99 @@ pub fn check_misuse(subject: &Subject, spec: &Spec) -> Result<(), String> {
         revive(subject, spec, &mut instance, what)?;
     }
     Ok(())
+}
+
+/// The Real variables of the subject with the given causality (all with `None`), by name and
+/// value reference.
+fn real_variables(
+    subject: &Subject,
+    causality: Option<model_description::Causality>,
+) -> Vec<(String, u32)> {
+    subject
+        .model_description()
+        .model_variables
+        .iter()
+        .filter(|v| v.kind.base_type() == model_description::BaseType::Real)
+        .filter(|v| causality.is_none_or(|c| v.causality == c))
+        .map(|v| (v.name.clone(), v.value_reference))
+        .collect()
+}
+
+/// Reads every Real variable; `Err` if one comes back non-finite with `fmi2OK`, or refused
+/// otherwise than by an `fmi2Error` whose logged message names the variable. Returns the
+/// refusals.
+fn read_all_reals(
+    instance: &mut Instance,
+    variables: &[(String, u32)],
+    what: &str,
+) -> Result<Vec<String>, String> {
+    let mut refusals = Vec::new();
+    for (name, vr) in variables {
+        let mut value = [0.0];
+        match instance.get_real(&[*vr], &mut value) {
+            Ok(()) if value[0].is_finite() => {}
+            Ok(()) => {
+                return Err(format!(
+                    "{what}: fmi2GetReal(\"{name}\") returned {} with fmi2OK",
+                    value[0]
+                ));
+            }
+            Err(e) if e.status() == Some(fmi2Status::Error) => {
+                let message = instance.last_logged_message().unwrap_or_default();
+                if !message.contains(&format!("\"{name}\"")) {
+                    return Err(format!(
+                        "{what}: fmi2GetReal(\"{name}\") refused without naming it: {message}"
+                    ));
+                }
+                refusals.push(format!("{what}: {message}"));
+            }
+            Err(e) => return Err(format!("{what}: fmi2GetReal(\"{name}\"): {e}")),
+        }
+    }
+    Ok(refusals)
+}
+
+/// Sets each Real input in turn to +-1e308 (finite: setters take it) on an initialized
+/// instance, reads every Real variable and, if none was refused, takes a step and reads them
+/// again: no value comes back
+/// non-finite with `fmi2OK`; a refusal is an `fmi2Error` naming the variable, and `fmi2Reset`
+/// revives the instance. Returns every refusal's message, prefixed with the input and value.
+pub fn check_huge_inputs(subject: &Subject, spec: &Spec) -> Result<Vec<String>, String> {
+    let inputs = real_variables(subject, Some(model_description::Causality::Input));
+    let variables = real_variables(subject, None);
+    let mut refusals = Vec::new();
+    for (input, vr) in &inputs {
+        for value in [1e308, -1e308] {
+            let what = format!("{input} = {value:e}");
+            let mut instance = subject.initialized("huge-input", None, &[])?;
+            instance
+                .set_real(&[*vr], &[value])
+                .map_err(|e| format!("{what}: a finite value is refused: {e}"))?;
+            let read = read_all_reals(&mut instance, &variables, &what)?;
+            if !read.is_empty() {
+                // A refusal left the instance in the error state: no step.
+                refusals.extend(read);
+                revive(subject, spec, &mut instance, &what)?;
+                continue;
+            }
+            match instance.do_step(0.0, 0.01, false) {
+                Ok(()) => {
+                    let after = format!("{what}, after a step");
+                    refusals.extend(read_all_reals(&mut instance, &variables, &after)?);
+                }
+                Err(e) if e.status() == Some(fmi2Status::Error) => {
+                    let message = instance.last_logged_message().unwrap_or_default();
+                    if message.is_empty() {
+                        return Err(format!("{what}: fmi2DoStep refused without a message"));
+                    }
+                    refusals.push(format!("{what}: {message}"));
+                }
+                Err(e) => return Err(format!("{what}: fmi2DoStep: {e}")),
+            }
+            revive(subject, spec, &mut instance, &what)?;
+        }
+    }
+    Ok(refusals)
 }
 
 /// A parameter value the model cannot work with is refused at `fmi2ExitInitializationMode`.
@@ -579,6 +715,301 @@ pub fn check_fmu_state(subject: &Subject, spec: &Spec) -> Result<(), String> {
     instance
         .free_fmu_state(restored)
         .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Where the payload of a serialized state of `fmi_export` starts (layout in
+/// `fmi_export::snapshot`), if the header is complete.
+fn payload_start(bytes: &[u8]) -> Option<usize> {
+    let length = |at: usize| -> Option<usize> {
+        let field = bytes.get(at..at + 4)?;
+        Some(u32::from_le_bytes(field.try_into().ok()?) as usize)
+    };
+    let identifier = 8 + 4;
+    let guid = identifier + 4 + length(identifier)?;
+    let start = guid + 4 + length(guid)? + 8;
+    (start < bytes.len()).then_some(start)
+}
+
+/// Recomputes the checksum of a serialized state (its last 8 bytes): what a forger does.
+fn reseal(bytes: &mut [u8]) {
+    let body = bytes.len().saturating_sub(8);
+    let checksum = fmi_export::snapshot::fnv1a64(&bytes[..body]);
+    bytes[body..].copy_from_slice(&checksum.to_le_bytes());
+}
+
+/// Serialized states whose contents were changed and whose checksum was recomputed (time NaN,
+/// state fatal, the fixed parameter at the value initialization refuses) are refused with a
+/// logged `fmi2Error`; the instance's data is as before, and a state it saved earlier restores
+/// and continues bit for bit as before.
+pub fn check_forged_states(subject: &Subject, spec: &Spec) -> Result<(), String> {
+    check_forged_parameters(subject, spec, &[(spec.fixed_parameter, spec.invalid_value)])
+}
+
+/// [`check_forged_states`] with each of `parameters` forged in turn to its value (one that
+/// `fmi2ExitInitializationMode` refuses), besides time = NaN and state fatal.
+pub fn check_forged_parameters(
+    subject: &Subject,
+    spec: &Spec,
+    parameters: &[(&str, f64)],
+) -> Result<(), String> {
+    check_forged(subject, spec, parameters, false)
+}
+
+/// [`check_forged_states`], plus the last 8 bytes the model saved set to a NaN: for a model
+/// whose `save` ends with a Real of its internal state (both of ours do), which no variable
+/// shows and only `Model::validate_internal_state` can refuse.
+pub fn check_forged_internal_state(subject: &Subject, spec: &Spec) -> Result<(), String> {
+    check_forged(subject, spec, &[], true)
+}
+
+fn check_forged(
+    subject: &Subject,
+    spec: &Spec,
+    parameters: &[(&str, f64)],
+    last_real: bool,
+) -> Result<(), String> {
+    let fail = |e: FmiError| e.to_string();
+    let mut instance = subject.instantiate("forged-state")?;
+    instance.setup_experiment(None, 0.0, None).map_err(fail)?;
+    instance.enter_initialization_mode().map_err(fail)?;
+    // Values of the parameters that no other variable holds, so that their bytes can be found.
+    let mut marked = Vec::with_capacity(parameters.len());
+    for &(name, _) in parameters {
+        let vr = subject.vr(name)?;
+        let mut start = [0.0];
+        instance.get_real(&[vr], &mut start).map_err(fail)?;
+        let value = if start[0] == 0.0 {
+            1e-9
+        } else {
+            start[0] * (1.0 + 1e-9)
+        };
+        instance.set_real(&[vr], &[value]).map_err(fail)?;
+        marked.push(value);
+    }
+    instance.exit_initialization_mode().map_err(fail)?;
+    let h = 0.01;
+    run(subject, spec, &mut instance, 0.0, h, 3)?;
+    let kept = instance.get_fmu_state().map_err(fail)?;
+    let valid = instance.serialize_fmu_state(&kept).map_err(fail)?;
+    let continuation = |instance: &mut Instance| -> Result<Vec<u64>, String> {
+        instance.reset().map_err(fail)?;
+        instance.set_fmu_state(&kept).map_err(fail)?;
+        let outputs = run(subject, spec, instance, 3.0 * h, h, 5)?;
+        Ok(outputs.into_iter().map(f64::to_bits).collect())
+    };
+    let expected = continuation(&mut instance)?;
+    instance.set_fmu_state(&kept).map_err(fail)?;
+
+    let forge = |at: usize, value: &[u8]| {
+        let mut bytes = valid.clone();
+        bytes[at..at + value.len()].copy_from_slice(value);
+        reseal(&mut bytes);
+        bytes
+    };
+    let payload = payload_start(&valid).ok_or("the serialized state has no payload")?;
+    let mut cases = vec![
+        (
+            "time = NaN".to_string(),
+            forge(payload + 5, &f64::NAN.to_le_bytes()),
+        ),
+        (
+            "machine state fatal".to_string(),
+            forge(payload + 1, &7u32.to_le_bytes()),
+        ),
+    ];
+    if last_real {
+        let at = valid.len().saturating_sub(16);
+        cases.push((
+            "the model's last saved Real = NaN".to_string(),
+            forge(at, &f64::NAN.to_le_bytes()),
+        ));
+    }
+    for (&(name, invalid), value) in parameters.iter().zip(&marked) {
+        let bytes = value.to_le_bytes();
+        let found: Vec<usize> = (payload..valid.len().saturating_sub(8))
+            .filter(|&at| valid[at..at + 8] == bytes)
+            .collect();
+        let [at] = found[..] else {
+            return Err(format!(
+                "{name} = {value} is in the serialized state {} times, expected once",
+                found.len()
+            ));
+        };
+        cases.push((
+            format!("{name} = {invalid}"),
+            forge(at, &invalid.to_le_bytes()),
+        ));
+    }
+    for (what, bytes) in cases {
+        let what = format!("a forged serialized state ({what}, checksum recomputed)");
+        let output_before = get(subject, &mut instance, spec.output)?;
+        expect_error(&what, instance.deserialize_fmu_state(&bytes), &instance)?;
+        let output_after = get(subject, &mut instance, spec.output)?;
+        if output_after.to_bits() != output_before.to_bits() {
+            return Err(format!(
+                "{what}: {} changed from {output_before} to {output_after}",
+                spec.output
+            ));
+        }
+        if continuation(&mut instance)? != expected {
+            return Err(format!(
+                "{what}: the state saved before continues differently"
+            ));
+        }
+        instance.set_fmu_state(&kept).map_err(fail)?;
+    }
+    let restored = instance
+        .deserialize_fmu_state(&valid)
+        .map_err(|e| format!("the unforged state: {e}"))?;
+    instance.free_fmu_state(restored).map_err(fail)?;
+    instance.free_fmu_state(kept).map_err(fail)?;
+    Ok(())
+}
+
+/// Every function of `subject`'s library that takes a component, given an initialized
+/// instance of `foreign` (another FMU, loaded in the same process), answers `fmi2Error`
+/// (`fmi2FreeInstance` returns nothing and must leave it), and the foreign instance then
+/// continues bit for bit like an instance nobody touched. Run under valgrind, it also shows
+/// that only the foreign block's first word is read.
+pub fn check_foreign_instance(
+    subject: &Subject,
+    foreign: &Subject,
+    foreign_spec: &Spec,
+) -> Result<(), String> {
+    let h = 0.01;
+    let mut victim = foreign.initialized("foreign", None, &[])?;
+    let mut untouched = foreign.initialized("untouched", None, &[])?;
+    let bits = |v: Vec<f64>| v.into_iter().map(f64::to_bits).collect::<Vec<_>>();
+    if bits(run(foreign, foreign_spec, &mut victim, 0.0, h, 3)?)
+        != bits(run(foreign, foreign_spec, &mut untouched, 0.0, h, 3)?)
+    {
+        return Err("two fresh instances of the foreign FMU differ".to_string());
+    }
+    let (c, _) = victim.raw();
+    let f = subject.fmu.functions();
+    let vr = [0u32];
+    let (mut real, mut integer, mut boolean) = ([0.0], [0], [fmi2False]);
+    let mut string: [fmi2String; 1] = [ptr::null()];
+    let category = c"logAll".as_ptr();
+    let mut state: fmi2FMUstate = ptr::null_mut();
+    let (mut size, mut bytes) = (0usize, [0 as fmi2Byte; 64]);
+    let mut status = fmi2Status::OK;
+    let v = vr.as_ptr();
+    // SAFETY: `c` is a live component of another FMU, which each function must refuse after
+    // reading its first word; every other pointer is to a live local with the announced length.
+    let statuses = unsafe {
+        [
+            (
+                "fmi2SetDebugLogging",
+                (f.fmi2SetDebugLogging)(c, fmi2True, 1, &category),
+            ),
+            (
+                "fmi2SetupExperiment",
+                (f.fmi2SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0),
+            ),
+            (
+                "fmi2EnterInitializationMode",
+                (f.fmi2EnterInitializationMode)(c),
+            ),
+            (
+                "fmi2ExitInitializationMode",
+                (f.fmi2ExitInitializationMode)(c),
+            ),
+            ("fmi2DoStep", (f.fmi2DoStep)(c, 3.0 * h, h, fmi2True)),
+            ("fmi2CancelStep", (f.fmi2CancelStep)(c)),
+            ("fmi2GetReal", (f.fmi2GetReal)(c, v, 1, real.as_mut_ptr())),
+            ("fmi2SetReal", (f.fmi2SetReal)(c, v, 1, real.as_ptr())),
+            (
+                "fmi2GetInteger",
+                (f.fmi2GetInteger)(c, v, 1, integer.as_mut_ptr()),
+            ),
+            (
+                "fmi2SetInteger",
+                (f.fmi2SetInteger)(c, v, 1, integer.as_ptr()),
+            ),
+            (
+                "fmi2GetBoolean",
+                (f.fmi2GetBoolean)(c, v, 1, boolean.as_mut_ptr()),
+            ),
+            (
+                "fmi2SetBoolean",
+                (f.fmi2SetBoolean)(c, v, 1, boolean.as_ptr()),
+            ),
+            (
+                "fmi2GetString",
+                (f.fmi2GetString)(c, v, 1, string.as_mut_ptr()),
+            ),
+            ("fmi2SetString", (f.fmi2SetString)(c, v, 1, string.as_ptr())),
+            ("fmi2GetFMUstate", (f.fmi2GetFMUstate)(c, &mut state)),
+            ("fmi2SetFMUstate", (f.fmi2SetFMUstate)(c, state)),
+            ("fmi2FreeFMUstate", (f.fmi2FreeFMUstate)(c, &mut state)),
+            (
+                "fmi2SerializedFMUstateSize",
+                (f.fmi2SerializedFMUstateSize)(c, state, &mut size),
+            ),
+            (
+                "fmi2SerializeFMUstate",
+                (f.fmi2SerializeFMUstate)(c, state, bytes.as_mut_ptr(), bytes.len()),
+            ),
+            (
+                "fmi2DeSerializeFMUstate",
+                (f.fmi2DeSerializeFMUstate)(c, bytes.as_ptr(), bytes.len(), &mut state),
+            ),
+            (
+                "fmi2GetDirectionalDerivative",
+                (f.fmi2GetDirectionalDerivative)(c, v, 1, v, 1, real.as_ptr(), real.as_mut_ptr()),
+            ),
+            (
+                "fmi2SetRealInputDerivatives",
+                (f.fmi2SetRealInputDerivatives)(c, v, 1, integer.as_ptr(), real.as_ptr()),
+            ),
+            (
+                "fmi2GetRealOutputDerivatives",
+                (f.fmi2GetRealOutputDerivatives)(c, v, 1, integer.as_ptr(), real.as_mut_ptr()),
+            ),
+            (
+                "fmi2GetStatus",
+                (f.fmi2GetStatus)(c, fmi2StatusKind::DoStepStatus, &mut status),
+            ),
+            (
+                "fmi2GetRealStatus",
+                (f.fmi2GetRealStatus)(c, fmi2StatusKind::LastSuccessfulTime, &mut real[0]),
+            ),
+            (
+                "fmi2GetIntegerStatus",
+                (f.fmi2GetIntegerStatus)(c, fmi2StatusKind::DoStepStatus, &mut integer[0]),
+            ),
+            (
+                "fmi2GetBooleanStatus",
+                (f.fmi2GetBooleanStatus)(c, fmi2StatusKind::Terminated, &mut boolean[0]),
+            ),
+            (
+                "fmi2GetStringStatus",
+                (f.fmi2GetStringStatus)(c, fmi2StatusKind::PendingStatus, &mut string[0]),
+            ),
+            ("fmi2Terminate", (f.fmi2Terminate)(c)),
+            ("fmi2Reset", (f.fmi2Reset)(c)),
+        ]
+    };
+    // SAFETY: as above; the foreign instance must survive it.
+    unsafe { (f.fmi2FreeInstance)(c) };
+    if let Some((name, status)) = statuses.iter().find(|(_, s)| *s != fmi2Status::Error) {
+        return Err(format!(
+            "{name} given an instance of {} answered {}, not fmi2Error",
+            foreign.model_description().model_name,
+            status.name()
+        ));
+    }
+    if !state.is_null() {
+        return Err("a function handed out an FMU state for a foreign instance".to_string());
+    }
+    let after = bits(run(foreign, foreign_spec, &mut victim, 3.0 * h, h, 5)?);
+    if after != bits(run(foreign, foreign_spec, &mut untouched, 3.0 * h, h, 5)?) {
+        return Err(
+            "the foreign instance continues differently after the refused calls".to_string(),
+        );
+    }
     Ok(())
 }
 
@@ -701,6 +1132,11 @@ macro_rules! c_abi_tests {
         }
 
         #[test]
+        fn huge_inputs_never_give_a_non_finite_value_with_ok() {
+            $crate::check_huge_inputs(&$subject, &$spec).unwrap();
+        }
+
+        #[test]
         fn a_bad_parameter_is_refused_at_initialization() {
             $crate::check_invalid_parameter(&$subject, &$spec).unwrap();
         }
@@ -708,6 +1144,11 @@ macro_rules! c_abi_tests {
         #[test]
         fn fmu_state_gives_bit_identical_continuations() {
             $crate::check_fmu_state(&$subject, &$spec).unwrap();
+        }
+
+        #[test]
+        fn forged_fmu_states_are_refused_and_nothing_is_lost() {
+            $crate::check_forged_states(&$subject, &$spec).unwrap();
         }
 
         #[test]

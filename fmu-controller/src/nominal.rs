@@ -1,5 +1,5 @@
 //! The controller's nominal plant: the CE150 parameters it is designed with (Table 2) and the
-//! linear model (4.2) they give, corrected per design note section 3.
+//! linear model (4.2) they give, corrected per docs/model.md section 3.
 //!
 //! The controller uses this model twice: its input vectors `B_h`, `B_v` (the motor time constants
 //! are known, paper section 5) and the identifier's initial estimates `Ahat_h(0)`, `Ahat_v(0)`
@@ -63,7 +63,7 @@ impl NominalPlant {
         ])
     }
 
-    /// `A_v` of (4.2) as corrected by the design note: the Jacobian of the azimuth subsystem
+    /// `A_v` of (4.2) as corrected by docs/model.md: the Jacobian of the azimuth subsystem
     /// `[x5..x9]` at the origin, with `a_v55 = -1/t_pr` (the paper prints `-1/T2`).
     #[rustfmt::skip]
     pub fn azimuth_jacobian(&self) -> SMatrix<f64, 5, 5> {

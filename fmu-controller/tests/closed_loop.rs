@@ -1,4 +1,4 @@
-//! The FISC model in closed loop with the nonlinear CE150 of design note section 2 (a plant
+//! The FISC model in closed loop with the nonlinear CE150 of docs/model.md section 2 (a plant
 //! written out here, independent of the plant crate), co-simulated as section 6 prescribes:
 //! Gauss-Seidel, controller first, h = 1 ms, plant RK4 with the inputs held.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
@@ -44,7 +44,7 @@ const CE150: Ce150 = Ce150 {
 };
 
 impl Ce150 {
-    /// (4.1) with the design note's corrections; `u` already limited to [-1, 1].
+    /// (4.1) with the corrections of docs/model.md; `u` already limited to [-1, 1].
     fn rates(&self, x: &[f64; 9], u1: f64, u2: f64) -> [f64; 9] {
         let p = self;
         [

@@ -1,4 +1,4 @@
-//! The FISC model behind the export layer's `Model` trait: its declaration (design note section
+//! The FISC model behind the export layer's `Model` trait: its declaration (docs/model.md section
 //! 7), validation, time stepping (section 6) and state save/load.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -413,7 +413,7 @@ fn identified_entries_start_at_the_design_note_jacobian() {
         let got = get_real(&model, name);
         assert!(
             (got - value).abs() <= 5e-4 * value.abs(),
-            "{name} = {got}, design note {value}"
+            "{name} = {got}, docs/model.md {value}"
         );
     }
 }

@@ -1,5 +1,5 @@
 //! The presets: the `.ssv` files in `resources/` and the Rust tables say the same, name real
-//! parameters of the right type, and do what the design note says.
+//! parameters of the right type, and do what docs/model.md says.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use fmi_export::{Causality, Model, StateWriter, Value};

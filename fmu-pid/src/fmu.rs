@@ -228,6 +228,16 @@ impl Model for PidFmu {
         self.compute_outputs();
         Ok(())
     }
+
+    /// The integral states must be finite, as every step leaves them (`do_step` refuses a step
+    /// that would not): a restored state is checked by the same rule.
+    fn validate_internal_state(&self) -> Result<(), String> {
+        if self.state.psi.is_finite() && self.state.phi.is_finite() {
+            Ok(())
+        } else {
+            Err("the PID's integral states int_e_psi, int_e_phi must be finite".to_string())
+        }
+    }
 }
 
 /// The variables `save` and `load` cover: every one with a setter (parameters and inputs; all

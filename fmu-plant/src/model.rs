@@ -1,4 +1,4 @@
-//! The CE150 physics: state equations (4.1) of the paper as fixed by the design note
+//! The CE150 physics: state equations (4.1) of the paper as fixed by docs/model.md
 //! (`ce150-fisc.md`, sections 1 and 2), actuator clipping, and the fixed-step RK4 integrator.
 //! Plain Rust: nothing here knows about FMI.
 //!
@@ -17,7 +17,7 @@
 //! | 8     | x9     | lagged part of the main rotor's reaction torque on phi    | N.m   |
 //!
 //! The paper's prose swaps "horizontal" and "vertical"; its equations do not, and we follow the
-//! equations (design note section 1): `x1 = psi` carries gravity and is lifted by the main rotor
+//! equations (docs/model.md section 1): `x1 = psi` carries gravity and is lifted by the main rotor
 //! (`u1`), `x5 = phi` has no gravity, is turned by the tail rotor (`u2`) and pushed by the main
 //! rotor's reaction torque.
 //!
@@ -71,7 +71,7 @@ pub const SUBSTEP_RELATIVE_TOLERANCE: f64 = 1e-9;
 /// Physical parameters (Table 2 of the paper, the defaults) plus the actuator range and the
 /// integrator's largest internal step.
 ///
-/// Field names are the design note's symbols in snake case (`i_psi` is `I_psi`, `t1` is `T1`).
+/// Field names are the symbols of docs/model.md in snake case (`i_psi` is `I_psi`, `t1` is `T1`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ce150Parameters {
     /// Amplitude of the gravity torque on the elevation axis, `tau_g sin(x1)` \[N.m\].

@@ -24,6 +24,7 @@ fn subject() -> Subject {
 }
 
 fmu_conformance::c_abi_tests!(subject(), SPEC);
+fmu_conformance::call_sequence_tests!(subject(), SPEC);
 
 /// Two controllers with different gains, on two threads at once, each give what the model gives
 /// in process with its parameters, bit for bit.
@@ -61,4 +62,28 @@ fn instances_on_two_threads_are_independent_and_correct() {
             .all(|(a, b)| a.to_bits() == b.to_bits());
         assert!(same, "{set:?}: the FMU differs from the model");
     }
+}
+
+/// Every Real input at +-1e308: the PID's outputs either stay finite or the call is an fmi2Error
+/// naming the output (never a non-finite value with fmi2OK).
+#[test]
+fn huge_inputs_never_give_non_finite_outputs_with_ok() {
+    fmu_conformance::check_huge_inputs(&subject(), &SPEC).unwrap();
+}
+
+/// A serialized state with a gain the setters refuse (checksum recomputed) is refused.
+#[test]
+fn forged_states_with_refused_parameters_are_refused() {
+    fmu_conformance::check_forged_parameters(
+        &subject(),
+        &SPEC,
+        &[("Ti_psi", 0.0), ("Kp_phi", -1.0)],
+    )
+    .unwrap();
+}
+
+/// A forged state whose last internal value is NaN is refused by the model's own check.
+#[test]
+fn a_forged_state_with_a_non_finite_internal_value_is_refused() {
+    fmu_conformance::check_forged_internal_state(&subject(), &SPEC).unwrap();
 }
