@@ -415,6 +415,19 @@ enum RawMisuse {
 /// in the error state, where `fmi2DoStep` is refused again).
 fn raw_status(instance: &mut Instance, misuse: RawMisuse) -> Result<(), FmiError> {
     let (c, f) = instance.raw();
+    // The FMU-state functions are optional in the importer (absent unless the capability is
+    // declared). An FMU under these checks declares canGetAndSetFMUstate and
+    // canSerializeFMUstate, so the importer found them; if one is missing all the same, the
+    // misuse cannot be refused and the check fails (reported as a call that did not fail).
+    let (Some(get_state), Some(set_state), Some(free_state), Some(state_size), Some(serialize)) = (
+        f.fmi2GetFMUstate,
+        f.fmi2SetFMUstate,
+        f.fmi2FreeFMUstate,
+        f.fmi2SerializedFMUstateSize,
+        f.fmi2SerializeFMUstate,
+    ) else {
+        return Ok(());
+    };
     let status = match misuse {
         // SAFETY: vr is NULL on purpose with nvr = 1; value points at one writable double.
         RawMisuse::NullVr => unsafe { (f.fmi2GetReal)(c, ptr::null(), 1, &mut 0.0) },
@@ -424,29 +437,28 @@ fn raw_status(instance: &mut Instance, misuse: RawMisuse) -> Result<(), FmiError
             unsafe { (f.fmi2SetReal)(c, &vr, 1, ptr::null()) }
         }
         // SAFETY: a NULL state on purpose.
-        RawMisuse::NullState => unsafe { (f.fmi2SetFMUstate)(c, ptr::null_mut()) },
+        RawMisuse::NullState => unsafe { set_state(c, ptr::null_mut()) },
         RawMisuse::ForeignState => {
             let mut not_a_state = [0u64; 32];
             // SAFETY: the pointer is to readable memory the FMU did not allocate: it must be
             // refused without being dereferenced as a state.
-            unsafe { (f.fmi2SetFMUstate)(c, not_a_state.as_mut_ptr().cast()) }
+            unsafe { set_state(c, not_a_state.as_mut_ptr().cast()) }
         }
         RawMisuse::WrongSize => {
             let mut state: fmi2FMUstate = ptr::null_mut();
             // SAFETY: a writable state slot.
-            let got = unsafe { (f.fmi2GetFMUstate)(c, &mut state) };
+            let got = unsafe { get_state(c, &mut state) };
             if got != fmi2Status::OK {
                 got
             } else {
                 let mut size = 0usize;
                 // SAFETY: state was just created by this instance; size is writable.
-                unsafe { (f.fmi2SerializedFMUstateSize)(c, state, &mut size) };
+                unsafe { state_size(c, state, &mut size) };
                 let mut buffer = vec![0 as fmi2Byte; size + 16];
                 // SAFETY: the buffer has size + 16 bytes; we announce size + 1, which is wrong.
-                let status =
-                    unsafe { (f.fmi2SerializeFMUstate)(c, state, buffer.as_mut_ptr(), size + 1) };
+                let status = unsafe { serialize(c, state, buffer.as_mut_ptr(), size + 1) };
                 // SAFETY: state belongs to this instance; freeing is allowed in the error state.
-                unsafe { (f.fmi2FreeFMUstate)(c, &mut state) };
+                unsafe { free_state(c, &mut state) };
                 status
             }
         }

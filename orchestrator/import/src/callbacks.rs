@@ -52,6 +52,9 @@ struct LastMessages {
     any: Option<(u64, String)>,
     /// The latest message with status Warning or worse, with its sequence number.
     problem: Option<(u64, String)>,
+    /// How many messages had status Warning or worse, and the first of them.
+    problems: u64,
+    first_problem: Option<String>,
 }
 
 impl LoggerContext {
@@ -92,6 +95,15 @@ impl LoggerContext {
         last.any.as_ref().map(|(_, message)| message.clone())
     }
 
+    /// How many messages the FMU logged with status Warning or worse, and the first of them.
+    pub(crate) fn problems(&self) -> (u64, Option<String>) {
+        let last = self
+            .last
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        (last.problems, last.first_problem.clone())
+    }
+
     fn record(&self, status: fmi2Status, message: &str) {
         let mut last = self
             .last
@@ -101,6 +113,10 @@ impl LoggerContext {
         last.any = Some((seq, message.to_owned()));
         if status >= fmi2Status::Warning {
             last.problem = Some((seq, message.to_owned()));
+            last.problems += 1;
+            if last.first_problem.is_none() {
+                last.first_problem = Some(message.to_owned());
+            }
         }
         // Published after the messages, under the lock: a reader that sees `seq` finds them.
         self.messages_logged.store(seq, Ordering::Release);

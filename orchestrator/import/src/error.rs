@@ -102,6 +102,17 @@ pub enum ImportError {
         /// The loader's message.
         reason: String,
     },
+    /// The model description declares a capability whose function the library does not export.
+    MissingDeclaredFunction {
+        /// The library file.
+        library: PathBuf,
+        /// The function's name, e.g. `fmi2GetFMUstate`.
+        function: &'static str,
+        /// The flag, e.g. `canGetAndSetFMUstate`.
+        capability: &'static str,
+        /// The loader's message.
+        reason: String,
+    },
     /// The library reports an FMI types platform other than "default": its C types would not
     /// match ours.
     WrongTypesPlatform {
@@ -221,6 +232,17 @@ impl fmt::Display for ImportError {
                  {reason}",
                 library.display()
             ),
+            ImportError::MissingDeclaredFunction {
+                library,
+                function,
+                capability,
+                reason,
+            } => write!(
+                f,
+                "{} does not export {function}, although the model description declares \
+                 {capability}: {reason}",
+                library.display()
+            ),
             ImportError::WrongTypesPlatform { library, found } => write!(
                 f,
                 "{}: fmi2GetTypesPlatform() returned \"{found}\", expected \"default\"",
@@ -251,6 +273,9 @@ pub enum FmiErrorKind {
     AfterFatal,
     /// `fmi2Instantiate` returned NULL.
     InstantiateFailed,
+    /// `fmi2Instantiate` returned NULL, and the FMU declares `needsExecutionTool`: it runs inside
+    /// the tool that exported it, which must be installed (and licensed) here.
+    NeedsExecutionTool,
     /// The slices passed disagree in length (checked before calling the FMU, which is not called).
     LengthMismatch {
         /// Number of value references.
@@ -340,6 +365,12 @@ impl fmt::Display for FmiError {
                 write!(f, "not called: an earlier call returned fmi2Fatal")?;
             }
             FmiErrorKind::InstantiateFailed => write!(f, "returned NULL")?,
+            FmiErrorKind::NeedsExecutionTool => write!(
+                f,
+                "returned NULL; the FMU declares needsExecutionTool=\"true\": it runs inside the \
+                 tool that exported it, which must be installed, licensed and reachable on this \
+                 machine"
+            )?,
             FmiErrorKind::LengthMismatch {
                 value_references,
                 values,
@@ -369,7 +400,9 @@ impl fmt::Display for FmiError {
             Some(message) => write!(f, "; the FMU logged: \"{message}\""),
             None if matches!(
                 self.kind,
-                FmiErrorKind::Status(_) | FmiErrorKind::InstantiateFailed
+                FmiErrorKind::Status(_)
+                    | FmiErrorKind::InstantiateFailed
+                    | FmiErrorKind::NeedsExecutionTool
             ) =>
             {
                 write!(f, "; the FMU logged no message during the call")

@@ -129,7 +129,7 @@ impl Fmu {
             });
         }
         let library_path = locate_binary(source, root, identifier)?;
-        let library = LoadedLibrary::load(&library_path)?;
+        let library = LoadedLibrary::load(&library_path, &co_simulation)?;
         let resource_uri = file_uri(&root.join("resources"));
         Ok(Fmu {
             library: Arc::new(library),

@@ -248,7 +248,12 @@ impl Instance {
             // SAFETY: no instance was created, so the FMU holds no pointer into the environment.
             unsafe { InstanceEnvironment::free(environment) };
             library.live_instances.fetch_sub(1, Ordering::AcqRel);
-            return Err(error(FmiErrorKind::InstantiateFailed, logged));
+            let kind = if fmu.co_simulation().needs_execution_tool {
+                FmiErrorKind::NeedsExecutionTool
+            } else {
+                FmiErrorKind::InstantiateFailed
+            };
+            return Err(error(kind, logged));
         };
         let co_simulation = fmu.co_simulation();
         Ok(Instance {
@@ -287,6 +292,12 @@ impl Instance {
     /// The latest message the FMU logged (any status), if any.
     pub fn last_logged_message(&self) -> Option<String> {
         self.logger().last_message()
+    }
+
+    /// How many messages the FMU logged with status fmi2Warning or worse so far, and the first
+    /// of them (for the warning line at the end of a run).
+    pub fn logged_problems(&self) -> (u64, Option<String>) {
+        self.logger().problems()
     }
 
     fn functions(&self) -> &Fmi2Functions {
@@ -421,7 +432,13 @@ impl Instance {
         let mut state = pointer as fmi2FMUstate;
         // SAFETY: `state` is a state this instance's FMU returned and that was not freed yet
         // (FmuState hands its pointer over exactly once); the component is live.
-        let status = unsafe { (self.functions().fmi2FreeFMUstate)(self.c(), &mut state) };
+        let status = unsafe {
+            (self.optional_function(
+                self.functions().fmi2FreeFMUstate,
+                "fmi2FreeFMUstate",
+                "canGetAndSetFMUstate",
+            )?)(self.c(), &mut state)
+        };
         if let Some(trace) = &self.trace {
             let mut line = trace.line(F, Some(self.c()));
             line.returned_pointer("FMUstate", pointer as *const c_void);
@@ -794,7 +811,11 @@ impl Instance {
         let mark = self.begin(F)?;
         // SAFETY: the three slices have `vrs.len()` elements and outlive the call.
         let status = unsafe {
-            (self.functions().fmi2SetRealInputDerivatives)(
+            (self.optional_function(
+                self.functions().fmi2SetRealInputDerivatives,
+                "fmi2SetRealInputDerivatives",
+                "canInterpolateInputs",
+            )?)(
                 self.c(),
                 vrs.as_ptr(),
                 vrs.len(),
@@ -827,7 +848,11 @@ impl Instance {
         let mark = self.begin(F)?;
         // SAFETY: the three slices have `vrs.len()` elements and outlive the call.
         let status = unsafe {
-            (self.functions().fmi2GetRealOutputDerivatives)(
+            (self.optional_function(
+                self.functions().fmi2GetRealOutputDerivatives,
+                "fmi2GetRealOutputDerivatives",
+                "maxOutputDerivativeOrder",
+            )?)(
                 self.c(),
                 vrs.as_ptr(),
                 vrs.len(),
@@ -861,7 +886,11 @@ impl Instance {
         let mark = self.begin(F)?;
         // SAFETY: each slice has the length passed with it and outlives the call.
         let status = unsafe {
-            (self.functions().fmi2GetDirectionalDerivative)(
+            (self.optional_function(
+                self.functions().fmi2GetDirectionalDerivative,
+                "fmi2GetDirectionalDerivative",
+                "providesDirectionalDerivative",
+            )?)(
                 self.c(),
                 unknowns.as_ptr(),
                 unknowns.len(),
@@ -882,6 +911,17 @@ impl Instance {
             trace.emit(&self.name, line.status(status));
         }
         self.finish(F, status, mark)
+    }
+
+    /// An optional function of the library, or the refusal naming the capability flag it belongs
+    /// to (the library does not export it, and the model description does not declare it).
+    fn optional_function<T: Copy>(
+        &self,
+        pointer: Option<T>,
+        function: &'static str,
+        capability: &'static str,
+    ) -> Result<T, FmiError> {
+        pointer.ok_or_else(|| self.error(function, FmiErrorKind::Unsupported(capability), None))
     }
 
     fn require(
@@ -911,7 +951,13 @@ impl Instance {
         let mark = self.begin(F)?;
         // SAFETY: `state` is NULL (the FMU allocates) or a live state of this instance (the FMU
         // overwrites it); the out-pointer is valid for the call.
-        let status = unsafe { (self.functions().fmi2GetFMUstate)(self.c(), &mut state) };
+        let status = unsafe {
+            (self.optional_function(
+                self.functions().fmi2GetFMUstate,
+                "fmi2GetFMUstate",
+                "canGetAndSetFMUstate",
+            )?)(self.c(), &mut state)
+        };
         if let Some(trace) = &self.trace {
             let mut line = trace.line(F, Some(self.c()));
             line.returned_pointer("FMUstate", state.cast_const());
@@ -952,7 +998,13 @@ impl Instance {
         let pointer = state.pointer as fmi2FMUstate;
         // SAFETY: a live state of this instance (checked by id; not freed, since `state` is
         // borrowed and freeing consumes it).
-        let status = unsafe { (self.functions().fmi2SetFMUstate)(self.c(), pointer) };
+        let status = unsafe {
+            (self.optional_function(
+                self.functions().fmi2SetFMUstate,
+                "fmi2SetFMUstate",
+                "canGetAndSetFMUstate",
+            )?)(self.c(), pointer)
+        };
         if let Some(trace) = &self.trace {
             let mut line = trace.line(F, Some(self.c()));
             line.pointer("FMUstate", pointer.cast_const());
@@ -980,8 +1032,13 @@ impl Instance {
         let mark = self.begin(SIZE)?;
         let mut size = 0usize;
         // SAFETY: a live state of this instance; the out-pointer is valid for the call.
-        let status =
-            unsafe { (self.functions().fmi2SerializedFMUstateSize)(self.c(), pointer, &mut size) };
+        let status = unsafe {
+            (self.optional_function(
+                self.functions().fmi2SerializedFMUstateSize,
+                "fmi2SerializedFMUstateSize",
+                "canSerializeFMUstate",
+            )?)(self.c(), pointer, &mut size)
+        };
         if let Some(trace) = &self.trace {
             let mut line = trace.line(SIZE, Some(self.c()));
             line.pointer("FMUstate", pointer.cast_const())
@@ -993,7 +1050,11 @@ impl Instance {
         let mark = self.begin(F)?;
         // SAFETY: `bytes` has `size` bytes as the FMU asked; the state is live.
         let status = unsafe {
-            (self.functions().fmi2SerializeFMUstate)(
+            (self.optional_function(
+                self.functions().fmi2SerializeFMUstate,
+                "fmi2SerializeFMUstate",
+                "canSerializeFMUstate",
+            )?)(
                 self.c(),
                 pointer,
                 bytes.as_mut_ptr().cast::<fmi2Byte>(),
@@ -1021,7 +1082,11 @@ impl Instance {
         let mut state: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: `bytes` is valid for `len` bytes for the call; the out-pointer is valid.
         let status = unsafe {
-            (self.functions().fmi2DeSerializeFMUstate)(
+            (self.optional_function(
+                self.functions().fmi2DeSerializeFMUstate,
+                "fmi2DeSerializeFMUstate",
+                "canSerializeFMUstate",
+            )?)(
                 self.c(),
                 bytes.as_ptr().cast::<fmi2Byte>(),
                 bytes.len(),

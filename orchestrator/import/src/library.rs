@@ -11,10 +11,20 @@ use super::error::ImportError;
 /// Declares [`Fmi2Functions`] (one typed field per function) and its resolver from one list, so
 /// that the struct, the names looked up and the check against
 /// [`fmi2_abi::CO_SIMULATION_FUNCTION_NAMES`] cannot disagree.
+///
+/// Functions listed as `optional` belong to a capability of the `<CoSimulation>` element: the
+/// library need not export them when the model description does not declare the capability
+/// (`canGetAndSetFMUstate="false"`, ...), so such an FMU loads and runs; their fields are
+/// `None` then, and a call that needs one is refused naming the flag. A function whose
+/// capability is declared must be exported (as FMPy requires).
 macro_rules! fmi2_functions {
-    ($($name:ident: $type:ty,)*) => {
+    (
+        required { $($name:ident: $type:ty,)* }
+        optional { $($opt:ident: $opt_type:ty => $capability:literal,)* }
+    ) => {
         /// The FMI 2.0 Co-Simulation functions of one loaded FMU library, as typed function
-        /// pointers (field names are the C names).
+        /// pointers (field names are the C names); the optional ones are `None` when the
+        /// library does not export them (and the model description does not declare them).
         ///
         /// Valid as long as the library is loaded: the importer keeps the library alive for as long
         /// as the [`Fmu`](super::Fmu) or any of its [`Instance`](super::Instance)s lives. Calling a
@@ -27,18 +37,30 @@ macro_rules! fmi2_functions {
                 #[doc = concat!("`", stringify!($name), "`.")]
                 pub $name: $type,
             )*
+            $(
+                #[doc = concat!("`", stringify!($opt), "` (needed for `", $capability, "`).")]
+                pub $opt: Option<$opt_type>,
+            )*
         }
 
         impl Fmi2Functions {
-            /// The C names of the fields, in declaration order.
-            pub const NAMES: &[&str] = &[$(stringify!($name)),*];
+            /// The C names of the required functions, then of the optional ones.
+            pub const NAMES: &[&str] = &[$(stringify!($name),)* $(stringify!($opt)),*];
 
-            /// Looks every function up in `library` (at `path`, for messages).
+            /// The optional functions with the capability flag each belongs to.
+            pub const OPTIONAL: &[(&str, &str)] = &[$((stringify!($opt), $capability)),*];
+
+            /// Looks every function up in `library` (at `path`, for messages); `declared` tells
+            /// whether the model description declares a capability flag.
             ///
             /// # Safety
             /// Each symbol found must be the FMI 2.0 function of that name, with the C signature of
             /// `fmi2FunctionTypes.h`: the pointers are typed on that assumption.
-            unsafe fn resolve(library: &libloading::Library, path: &Path) -> Result<Self, ImportError> {
+            unsafe fn resolve(
+                library: &libloading::Library,
+                path: &Path,
+                declared: &dyn Fn(&str) -> bool,
+            ) -> Result<Self, ImportError> {
                 Ok(Self {
                     $(
                         // SAFETY: the caller guarantees the symbol has this function's C type; the
@@ -47,6 +69,23 @@ macro_rules! fmi2_functions {
                         // owning the library next to the pointers.
                         $name: unsafe { resolve_symbol::<$type>(library, path, stringify!($name)) }?,
                     )*
+                    $(
+                        // SAFETY: as above.
+                        $opt: match unsafe { resolve_symbol::<$opt_type>(library, path, stringify!($opt)) } {
+                            Ok(function) => Some(function),
+                            Err(ImportError::MissingFunction { library, function, reason })
+                                if declared($capability) =>
+                            {
+                                return Err(ImportError::MissingDeclaredFunction {
+                                    library,
+                                    function,
+                                    capability: $capability,
+                                    reason,
+                                });
+                            }
+                            Err(_) => None,
+                        },
+                    )*
                 })
             }
         }
@@ -54,40 +93,44 @@ macro_rules! fmi2_functions {
 }
 
 fmi2_functions! {
-    fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE,
-    fmi2GetVersion: fmi2GetVersionTYPE,
-    fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE,
-    fmi2Instantiate: fmi2InstantiateTYPE,
-    fmi2FreeInstance: fmi2FreeInstanceTYPE,
-    fmi2SetupExperiment: fmi2SetupExperimentTYPE,
-    fmi2EnterInitializationMode: fmi2EnterInitializationModeTYPE,
-    fmi2ExitInitializationMode: fmi2ExitInitializationModeTYPE,
-    fmi2Terminate: fmi2TerminateTYPE,
-    fmi2Reset: fmi2ResetTYPE,
-    fmi2GetReal: fmi2GetRealTYPE,
-    fmi2GetInteger: fmi2GetIntegerTYPE,
-    fmi2GetBoolean: fmi2GetBooleanTYPE,
-    fmi2GetString: fmi2GetStringTYPE,
-    fmi2SetReal: fmi2SetRealTYPE,
-    fmi2SetInteger: fmi2SetIntegerTYPE,
-    fmi2SetBoolean: fmi2SetBooleanTYPE,
-    fmi2SetString: fmi2SetStringTYPE,
-    fmi2GetFMUstate: fmi2GetFMUstateTYPE,
-    fmi2SetFMUstate: fmi2SetFMUstateTYPE,
-    fmi2FreeFMUstate: fmi2FreeFMUstateTYPE,
-    fmi2SerializedFMUstateSize: fmi2SerializedFMUstateSizeTYPE,
-    fmi2SerializeFMUstate: fmi2SerializeFMUstateTYPE,
-    fmi2DeSerializeFMUstate: fmi2DeSerializeFMUstateTYPE,
-    fmi2GetDirectionalDerivative: fmi2GetDirectionalDerivativeTYPE,
-    fmi2SetRealInputDerivatives: fmi2SetRealInputDerivativesTYPE,
-    fmi2GetRealOutputDerivatives: fmi2GetRealOutputDerivativesTYPE,
-    fmi2DoStep: fmi2DoStepTYPE,
-    fmi2CancelStep: fmi2CancelStepTYPE,
-    fmi2GetStatus: fmi2GetStatusTYPE,
-    fmi2GetRealStatus: fmi2GetRealStatusTYPE,
-    fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE,
-    fmi2GetBooleanStatus: fmi2GetBooleanStatusTYPE,
-    fmi2GetStringStatus: fmi2GetStringStatusTYPE,
+    required {
+        fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE,
+        fmi2GetVersion: fmi2GetVersionTYPE,
+        fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE,
+        fmi2Instantiate: fmi2InstantiateTYPE,
+        fmi2FreeInstance: fmi2FreeInstanceTYPE,
+        fmi2SetupExperiment: fmi2SetupExperimentTYPE,
+        fmi2EnterInitializationMode: fmi2EnterInitializationModeTYPE,
+        fmi2ExitInitializationMode: fmi2ExitInitializationModeTYPE,
+        fmi2Terminate: fmi2TerminateTYPE,
+        fmi2Reset: fmi2ResetTYPE,
+        fmi2GetReal: fmi2GetRealTYPE,
+        fmi2GetInteger: fmi2GetIntegerTYPE,
+        fmi2GetBoolean: fmi2GetBooleanTYPE,
+        fmi2GetString: fmi2GetStringTYPE,
+        fmi2SetReal: fmi2SetRealTYPE,
+        fmi2SetInteger: fmi2SetIntegerTYPE,
+        fmi2SetBoolean: fmi2SetBooleanTYPE,
+        fmi2SetString: fmi2SetStringTYPE,
+        fmi2DoStep: fmi2DoStepTYPE,
+        fmi2CancelStep: fmi2CancelStepTYPE,
+        fmi2GetStatus: fmi2GetStatusTYPE,
+        fmi2GetRealStatus: fmi2GetRealStatusTYPE,
+        fmi2GetIntegerStatus: fmi2GetIntegerStatusTYPE,
+        fmi2GetBooleanStatus: fmi2GetBooleanStatusTYPE,
+        fmi2GetStringStatus: fmi2GetStringStatusTYPE,
+    }
+    optional {
+        fmi2GetFMUstate: fmi2GetFMUstateTYPE => "canGetAndSetFMUstate",
+        fmi2SetFMUstate: fmi2SetFMUstateTYPE => "canGetAndSetFMUstate",
+        fmi2FreeFMUstate: fmi2FreeFMUstateTYPE => "canGetAndSetFMUstate",
+        fmi2SerializedFMUstateSize: fmi2SerializedFMUstateSizeTYPE => "canSerializeFMUstate",
+        fmi2SerializeFMUstate: fmi2SerializeFMUstateTYPE => "canSerializeFMUstate",
+        fmi2DeSerializeFMUstate: fmi2DeSerializeFMUstateTYPE => "canSerializeFMUstate",
+        fmi2GetDirectionalDerivative: fmi2GetDirectionalDerivativeTYPE => "providesDirectionalDerivative",
+        fmi2SetRealInputDerivatives: fmi2SetRealInputDerivativesTYPE => "canInterpolateInputs",
+        fmi2GetRealOutputDerivatives: fmi2GetRealOutputDerivativesTYPE => "maxOutputDerivativeOrder",
+    }
 }
 
 /// Looks one function up.
@@ -129,12 +172,25 @@ impl LoadedLibrary {
     /// Loads the library at `path`, resolves every FMI 2.0 Co-Simulation function and checks
     /// `fmi2GetTypesPlatform()` (a library built for another types platform would not match our
     /// C types).
-    pub(crate) fn load(path: &Path) -> Result<LoadedLibrary, ImportError> {
+    /// `co_simulation` gives the capability flags that decide which optional functions must be
+    /// there.
+    pub(crate) fn load(
+        path: &Path,
+        co_simulation: &model_description::CoSimulation,
+    ) -> Result<LoadedLibrary, ImportError> {
+        let declared = |capability: &str| match capability {
+            "canGetAndSetFMUstate" => co_simulation.can_get_and_set_fmu_state,
+            "canSerializeFMUstate" => co_simulation.can_serialize_fmu_state,
+            "providesDirectionalDerivative" => co_simulation.provides_directional_derivative,
+            "canInterpolateInputs" => co_simulation.can_interpolate_inputs,
+            "maxOutputDerivativeOrder" => co_simulation.max_output_derivative_order > 0,
+            _ => true,
+        };
         let library = open_library(path)?;
         // SAFETY: the library is an FMI 2.0 Co-Simulation FMU's binary (we found it at the place
         // the standard gives it), so its fmi2* symbols are the standard's functions with the
         // standard's signatures; `functions` is stored next to `library` below.
-        let functions = unsafe { Fmi2Functions::resolve(&library, path) }?;
+        let functions = unsafe { Fmi2Functions::resolve(&library, path, &declared) }?;
         // SAFETY: fmi2GetTypesPlatform takes no arguments and may be called at any time, before
         // any instance exists; it returns a static NUL-terminated string (checked for NULL).
         let platform = unsafe { (functions.fmi2GetTypesPlatform)() };
@@ -236,8 +292,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_struct_has_one_field_per_standard_function_in_order() {
-        assert_eq!(Fmi2Functions::NAMES, &CO_SIMULATION_FUNCTION_NAMES[..]);
+    fn the_struct_has_one_field_per_standard_function() {
+        let mut ours = Fmi2Functions::NAMES.to_vec();
+        let mut standard = CO_SIMULATION_FUNCTION_NAMES.to_vec();
+        ours.sort_unstable();
+        standard.sort_unstable();
+        assert_eq!(ours, standard);
+        for (name, _) in Fmi2Functions::OPTIONAL {
+            assert!(Fmi2Functions::NAMES.contains(name), "{name}");
+        }
     }
 
     #[test]
@@ -248,7 +311,7 @@ mod tests {
         } else {
             return;
         };
-        let error = LoadedLibrary::load(libc)
+        let error = LoadedLibrary::load(libc, &model_description::CoSimulation::default())
             .err()
             .map(|e| e.to_string())
             .unwrap_or_default();
@@ -261,10 +324,13 @@ mod tests {
 
     #[test]
     fn a_missing_library_file_is_a_load_error_naming_it() {
-        let error = LoadedLibrary::load(Path::new("/nonexistent/dir/Model.so"))
-            .err()
-            .map(|e| e.to_string())
-            .unwrap_or_default();
+        let error = LoadedLibrary::load(
+            Path::new("/nonexistent/dir/Model.so"),
+            &model_description::CoSimulation::default(),
+        )
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
         assert!(
             error.starts_with("cannot load /nonexistent/dir/Model.so: "),
             "{error}"

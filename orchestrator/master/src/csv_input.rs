@@ -3,10 +3,12 @@
 //! A header row, then one row per sample: the first column is the time (named `time`), the others
 //! are named after what they feed: a system input connector (`psi_ref`), a component input
 //! (`plant.d_psi`), or, for a system of one FMU, the FMU's input variable (`u1`). Names may be
-//! quoted; blank lines and lines starting with `#` are skipped. Times must not decrease; a time
+//! quoted (RFC 4180, as the results writer quotes them); blank lines and lines starting with `#`
+//! are skipped. Times must not decrease; a time
 //! repeated on consecutive rows is a discontinuity (see [`TableSignal`] for
 //! how it is evaluated).
 
+use std::collections::HashSet;
 use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -61,31 +63,83 @@ impl CsvInput {
     }
 
     /// Parses the text of an input file; `file` names it in errors.
+    ///
+    /// Fields follow RFC 4180 (the `csv` crate): a name with a comma or a quote is quoted, with
+    /// quotes doubled, exactly as [`Results::write_csv`](crate::Results::write_csv) writes it, so
+    /// a results file reads back as an input file. Fields are trimmed. Linear in the size of the
+    /// text (names are checked for duplicates through a hash set).
     pub fn parse(text: &str, file: Option<&Path>) -> Result<Self, CsvError> {
         let error = |line: Option<usize>, message: String| CsvError {
             file: file.map(Path::to_path_buf),
             line,
             message,
         };
-        let mut rows = text
-            .split('\n')
-            .enumerate()
-            .map(|(i, line)| (i + 1, line.trim_end_matches('\r').trim()))
-            .filter(|(_, line)| !line.is_empty() && !line.starts_with('#'));
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .comment(Some(b'#'))
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let mut record = csv::StringRecord::new();
+        // Line numbers from byte offsets, counted incrementally (the records come in order), so
+        // that blank and comment lines count as the editor shows them.
+        let bytes = text.as_bytes();
+        let (mut counted_to, mut line_at) = (0usize, 1usize);
+        let mut line_of = move |byte: u64| -> usize {
+            let mut byte = (byte as usize).min(bytes.len());
+            // The reader reports a record after blank lines at the start of those lines.
+            while byte < bytes.len() && matches!(bytes[byte], b'\n' | b'\r') {
+                byte += 1;
+            }
+            if byte >= counted_to {
+                line_at += bytes[counted_to..byte]
+                    .iter()
+                    .filter(|&&b| b == b'\n')
+                    .count();
+                counted_to = byte;
+            }
+            line_at
+        };
+        // The next record that is not blank, with its 1-based line.
+        let mut next = |record: &mut csv::StringRecord| -> Result<Option<usize>, CsvError> {
+            loop {
+                match reader.read_record(record) {
+                    Ok(false) => return Ok(None),
+                    Ok(true) => {
+                        let line = record.position().map_or(0, |p| line_of(p.byte()));
+                        if record.len() == 1 && record[0].is_empty() {
+                            continue;
+                        }
+                        return Ok(Some(line));
+                    }
+                    Err(e) => {
+                        let line = e.position().map(|p| line_of(p.byte()));
+                        let message = match e.kind() {
+                            csv::ErrorKind::Utf8 { .. } => {
+                                "the text is not valid UTF-8".to_string()
+                            }
+                            _ => format!("not readable as CSV: {e}"),
+                        };
+                        return Err(error(line, message));
+                    }
+                }
+            }
+        };
 
-        let Some((header_line, header)) = rows.next() else {
+        let Some(header_line) = next(&mut record)? else {
             return Err(error(
                 None,
                 "the file is empty (expected a header row)".to_string(),
             ));
         };
-        let names: Vec<String> = header.split(',').map(unquote).collect();
+        let names: Vec<String> = record.iter().map(str::to_string).collect();
         if !names[0].eq_ignore_ascii_case("time") {
             return Err(error(
                 Some(header_line),
                 format!("the first column must be 'time', not '{}'", names[0]),
             ));
         }
+        let mut seen: HashSet<&str> = HashSet::with_capacity(names.len());
         for (j, name) in names.iter().enumerate().skip(1) {
             if name.is_empty() {
                 return Err(error(
@@ -93,31 +147,30 @@ impl CsvInput {
                     format!("column {} has no name", j + 1),
                 ));
             }
-            if names[..j].contains(name) {
+            if !seen.insert(name) {
                 return Err(error(
                     Some(header_line),
                     format!("column '{name}' appears twice"),
                 ));
             }
         }
+        drop(seen);
 
         let mut time: Vec<f64> = Vec::new();
         let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len() - 1];
         let mut previous: Option<(f64, usize)> = None;
-        for (line, row) in rows {
-            let fields: Vec<&str> = row.split(',').collect();
-            if fields.len() != names.len() {
+        while let Some(line) = next(&mut record)? {
+            if record.len() != names.len() {
                 return Err(error(
                     Some(line),
                     format!(
                         "{} values, but the header has {} columns",
-                        fields.len(),
+                        record.len(),
                         names.len()
                     ),
                 ));
             }
-            for (j, field) in fields.iter().enumerate() {
-                let field = field.trim();
+            for (j, field) in record.iter().enumerate() {
                 let value: f64 = field.parse().map_err(|_| {
                     error(
                         Some(line),
@@ -155,9 +208,11 @@ impl CsvInput {
                 "no data rows after the header".to_string(),
             ));
         }
+        let mut names = names;
+        names.remove(0);
         Ok(Self {
             file: file.map(Path::to_path_buf),
-            names: names[1..].to_vec(),
+            names,
             time: time.into(),
             columns,
         })
@@ -192,13 +247,4 @@ impl CsvInput {
             self.columns[j].clone(),
         ))
     }
-}
-
-fn unquote(field: &str) -> String {
-    let field = field.trim();
-    field
-        .strip_prefix('"')
-        .and_then(|f| f.strip_suffix('"'))
-        .unwrap_or(field)
-        .to_string()
 }

@@ -31,6 +31,12 @@ pub enum MasterError {
         path: PathBuf,
         source: std::io::Error,
     },
+    /// Writing the results stream (the output file or stdout).
+    Output(std::io::Error),
+    /// The run would keep more values in memory than [`MAX_RETAINED_VALUES`] allows.
+    ///
+    /// [`MAX_RETAINED_VALUES`]: crate::results::MAX_RETAINED_VALUES
+    TooManyValues { rows: usize, columns: usize },
     /// The system cannot run under the chosen algorithm (an algebraic loop under Gauss-Seidel).
     System(SystemError),
     /// A worker thread of the threaded Jacobi master panicked.
@@ -67,6 +73,16 @@ impl fmt::Display for MasterError {
             } => write!(f, "{component}: {call} failed at t = {time}: {source}"),
             Self::Csv(e) => write!(f, "{e}"),
             Self::Io { path, source } => write!(f, "{}: {source}", path.display()),
+            Self::Output(e) => write!(f, "writing the results: {e}"),
+            Self::TooManyValues { rows, columns } => write!(
+                f,
+                "the run would keep {rows} rows of {columns} columns in memory, more than the \
+                 limit of {} values ({} MB): write the results to a file with --output-file \
+                 (streamed, any length), record fewer points (--output-interval) or fewer \
+                 columns (--output-variables), or shorten the run",
+                crate::results::MAX_RETAINED_VALUES,
+                crate::results::MAX_RETAINED_VALUES * 8 / 1_000_000
+            ),
             Self::System(e) => write!(f, "{e}"),
             Self::WorkerPanicked { component } => {
                 write!(f, "the worker thread of '{component}' panicked")
@@ -82,6 +98,7 @@ impl std::error::Error for MasterError {
             Self::Csv(e) => Some(e),
             Self::System(e) => Some(e),
             Self::Io { source, .. } => Some(source),
+            Self::Output(source) => Some(source),
             _ => None,
         }
     }

@@ -58,8 +58,19 @@ impl CoSimulationUnit for Instance {
         Instance::set_string(self, vrs, values).map_err(UnitError::from_error)
     }
 
+    /// `fmi2Discard` is handled as FMI 2.0 section 4.2.3 asks: the master asks
+    /// `fmi2GetBooleanStatus(fmi2Terminated)`; if true, the FMU wants the simulation to end here
+    /// ([`UnitError::termination`]); otherwise the discard is an error (this fixed-step master
+    /// does not retry with a smaller step).
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), UnitError> {
-        Instance::do_step(self, t, h, true).map_err(UnitError::from_error)
+        match Instance::do_step(self, t, h, true) {
+            Ok(()) => Ok(()),
+            Err(error) if error.is_discard() => match self.terminated() {
+                Ok(true) => Err(UnitError::termination(error)),
+                _ => Err(UnitError::from_error(error)),
+            },
+            Err(error) => Err(UnitError::from_error(error)),
+        }
     }
 
     fn terminate(&mut self) -> Result<(), UnitError> {

@@ -94,7 +94,7 @@ impl<U: CoSimulationUnit + Send> MasterAlgorithm<U> for GaussSeidel {
             let t = grid.time(k);
             plan.write_signals(t, buffers);
             self.exchange(units, plan, buffers, t)?;
-            recorder.record(k, t, buffers);
+            recorder.record(k, t, buffers)?;
             if k == grid.steps() {
                 break;
             }

@@ -82,7 +82,7 @@ fn run<U: CoSimulationUnit>(
     for k in 0..=grid.steps() {
         let t = grid.time(k);
         plan.write_signals(t, buffers);
-        recorder.record(k, t, buffers);
+        recorder.record(k, t, buffers)?;
         if k == grid.steps() {
             break;
         }
@@ -259,7 +259,7 @@ fn run_threaded<U: CoSimulationUnit + Send>(
             for k in 0..=grid.steps() {
                 let t = grid.time(k);
                 plan.write_signals(t, buffers);
-                recorder.record(k, t, buffers);
+                recorder.record(k, t, buffers)?;
                 if k == grid.steps() {
                     break;
                 }

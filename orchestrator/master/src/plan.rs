@@ -3,12 +3,16 @@
 //! and each signal-fed component input has a slot. Nothing in the run allocates, hashes or formats
 //! per step.
 
+use std::collections::HashSet;
+
 use model_description::BaseType;
 
 use ssp_system::{ResolvedSystem, Source};
 
 use super::buffers::{Buffers, InputBatch, OutputBatch, Slot};
 use super::error::MasterError;
+use super::pattern;
+use super::results::Retain;
 use super::settings::Recording;
 use super::signals::{Signal, Signals};
 
@@ -43,8 +47,16 @@ pub(crate) struct Plan {
     /// Initial buffer contents (start values of system inputs and signal-fed inputs).
     pub buffers: Buffers,
     pub signals: Vec<BoundSignal>,
-    /// Result columns after `time`: name and slot.
+    /// Recorded columns after `time`: name and slot. The first `streamed` are the recording
+    /// (what the output stream gets); any after them are kept for memory only.
     pub columns: Vec<(String, Slot)>,
+    pub streamed: usize,
+    /// The columns kept in memory (indices into `columns`), and whether rows are kept at all.
+    pub kept: Vec<usize>,
+    /// The names of the kept columns in the results (as asked for: a name may share another
+    /// column's slot).
+    pub kept_names: Vec<String>,
+    pub keep_rows: bool,
     /// System output name -> name of the column that holds its value.
     pub aliases: Vec<(String, String)>,
     /// Things the user should know (e.g. a system input without signal).
@@ -111,6 +123,7 @@ impl Plan {
         system: &ResolvedSystem,
         signals: Signals,
         recording: &Recording,
+        retain: &Retain,
     ) -> Result<Self, MasterError> {
         let mut buffers = Buffers::default();
         let mut warnings = Vec::new();
@@ -282,7 +295,6 @@ impl Plan {
         }
 
         // Result columns.
-        let mut columns: Vec<(String, Slot)> = Vec::new();
         let input_slot = |c: usize, p: usize| -> Option<Slot> {
             match system.connection_into(c, p) {
                 Some(connection) => source_slot(connection.source),
@@ -292,64 +304,125 @@ impl Plan {
                     .map(|&(_, slot)| slot),
             }
         };
-        match recording {
-            Recording::Default => {
-                for (c, component) in system.components.iter().enumerate() {
-                    let mut entries: Vec<(usize, String, Slot)> = Vec::new();
-                    for (q, port) in component.outputs.iter().enumerate() {
-                        if let Some(slot) = output_slots[c][q] {
-                            entries.push((port.variable_index, port.name.clone(), slot));
-                        }
-                    }
-                    for (p, port) in component.inputs.iter().enumerate() {
-                        let from_component = matches!(
-                            system.connection_into(c, p).map(|k| k.source),
-                            Some(Source::Output { .. })
-                        );
-                        if from_component {
-                            continue;
-                        }
-                        if let Some(slot) = input_slot(c, p) {
-                            entries.push((port.variable_index, port.name.clone(), slot));
-                        }
-                    }
-                    entries.sort_by_key(|(index, _, _)| *index);
-                    columns.extend(
-                        entries
-                            .into_iter()
-                            .map(|(_, name, slot)| (format!("{}.{name}", component.name), slot)),
-                    );
+        // Every column of the default recording, in order.
+        let mut default_columns: Vec<(String, Slot)> = Vec::new();
+        for (c, component) in system.components.iter().enumerate() {
+            let mut entries: Vec<(usize, String, Slot)> = Vec::new();
+            for (q, port) in component.outputs.iter().enumerate() {
+                if let Some(slot) = output_slots[c][q] {
+                    entries.push((port.variable_index, port.name.clone(), slot));
                 }
             }
-            Recording::Variables(names) => {
-                for name in names {
-                    let target = find_target(system, name).ok_or_else(|| {
-                        MasterError::InvalidSignal(format!(
-                            "cannot record '{name}': no such variable or system connector"
-                        ))
-                    })?;
-                    let slot = match target {
-                        Target::SystemInput(i) => system_input_slots[i],
-                        Target::SystemOutput(i) => source_slot(system.system_outputs[i].source),
-                        Target::Output { component, port } => output_slots[component][port],
-                        Target::Input { component, port } => match input_slot(component, port) {
-                            Some(slot) => Some(slot),
-                            // Never set by the master: it keeps its start value.
-                            None => {
-                                let input = &system.components[component].inputs[port];
-                                buffers.allocate(input.base_type, input.start.as_ref())
-                            }
-                        },
-                    };
-                    let slot = slot.ok_or_else(|| {
-                        MasterError::InvalidSignal(format!(
-                            "cannot record '{name}': String values are not recorded"
-                        ))
-                    })?;
-                    columns.push((name.clone(), slot));
+            for (p, port) in component.inputs.iter().enumerate() {
+                let from_component = matches!(
+                    system.connection_into(c, p).map(|k| k.source),
+                    Some(Source::Output { .. })
+                );
+                if from_component {
+                    continue;
+                }
+                if let Some(slot) = input_slot(c, p) {
+                    entries.push((port.variable_index, port.name.clone(), slot));
                 }
             }
+            entries.sort_by_key(|(index, _, _)| *index);
+            default_columns.extend(
+                entries
+                    .into_iter()
+                    .map(|(_, name, slot)| (format!("{}.{name}", component.name), slot)),
+            );
         }
+        // The slot of any recordable name (an output, an input, a system connector).
+        let mut slot_of = |name: &str| -> Result<Slot, MasterError> {
+            let target = find_target(system, name).ok_or_else(|| {
+                MasterError::InvalidSignal(format!(
+                    "cannot record '{name}': no such variable or system connector"
+                ))
+            })?;
+            let slot = match target {
+                Target::SystemInput(i) => system_input_slots[i],
+                Target::SystemOutput(i) => source_slot(system.system_outputs[i].source),
+                Target::Output { component, port } => output_slots[component][port],
+                Target::Input { component, port } => match input_slot(component, port) {
+                    Some(slot) => Some(slot),
+                    // Never set by the master: it keeps its start value.
+                    None => {
+                        let input = &system.components[component].inputs[port];
+                        buffers.allocate(input.base_type, input.start.as_ref())
+                    }
+                },
+            };
+            slot.ok_or_else(|| {
+                MasterError::InvalidSignal(format!(
+                    "cannot record '{name}': String values are not recorded"
+                ))
+            })
+        };
+        let mut columns: Vec<(String, Slot)> = match recording {
+            Recording::Default => default_columns.clone(),
+            Recording::Variables(names) => names
+                .iter()
+                .map(|name| Ok((name.clone(), slot_of(name)?)))
+                .collect::<Result<_, MasterError>>()?,
+            Recording::Patterns(patterns) => {
+                let mut chosen: Vec<(String, Slot)> = Vec::new();
+                let mut seen: HashSet<String> = HashSet::new();
+                for text in patterns {
+                    if pattern::is_pattern(text) {
+                        let mut matched = false;
+                        for (name, slot) in &default_columns {
+                            if pattern::matches(text, name) {
+                                matched = true;
+                                if seen.insert(name.clone()) {
+                                    chosen.push((name.clone(), *slot));
+                                }
+                            }
+                        }
+                        if !matched {
+                            return Err(MasterError::InvalidSignal(format!(
+                                "the output pattern '{text}' matches no recorded variable"
+                            )));
+                        }
+                    } else {
+                        let name = pattern::unescape(text);
+                        if seen.insert(name.clone()) {
+                            let slot = slot_of(&name)?;
+                            chosen.push((name, slot));
+                        }
+                    }
+                }
+                chosen
+            }
+        };
+        let streamed = columns.len();
+        // The columns kept in memory, as indices into `columns` (extra ones appended).
+        let (kept, kept_names): (Vec<usize>, Vec<String>) = match retain {
+            Retain::All => (
+                (0..streamed).collect(),
+                columns.iter().map(|(n, _)| n.clone()).collect(),
+            ),
+            Retain::Nothing => (Vec::new(), Vec::new()),
+            Retain::Columns(names) => {
+                let mut kept = Vec::with_capacity(names.len());
+                for name in names {
+                    let index = match columns.iter().position(|(n, _)| n == name) {
+                        Some(index) => index,
+                        None => {
+                            let slot = slot_of(name)?;
+                            match columns.iter().position(|(_, s)| *s == slot) {
+                                Some(index) => index,
+                                None => {
+                                    columns.push((name.clone(), slot));
+                                    columns.len() - 1
+                                }
+                            }
+                        }
+                    };
+                    kept.push(index);
+                }
+                (kept, names.clone())
+            }
+        };
 
         // System outputs read the column of what feeds them.
         let mut aliases = Vec::new();
@@ -367,6 +440,10 @@ impl Plan {
             buffers,
             signals: bound,
             columns,
+            streamed,
+            kept,
+            kept_names,
+            keep_rows: *retain != Retain::Nothing,
             aliases,
             warnings,
         })

@@ -1,28 +1,52 @@
-//! Recording the communication points into the results, and reporting progress: what every
-//! master algorithm calls once per communication point.
+//! Recording the communication points, and reporting progress: what every master algorithm
+//! calls once per communication point.
+//!
+//! A recorded row goes to two places, each optional: the output stream (CSV, every recorded
+//! column, written as it is recorded) and the in-memory [`Results`] (only the columns the caller
+//! keeps, preallocated before the run). Neither allocates during the run.
+
+use std::io::Write;
 
 use super::buffers::{Buffers, Slot};
-use super::results::Results;
+use super::error::MasterError;
+use super::results::{Results, write_row};
 use super::settings::RecordEvery;
 
-/// Records communication points into the preallocated results, and reports progress.
+/// Records communication points, and reports progress.
 pub(crate) struct Recorder<'a> {
-    pub results: &'a mut Results,
+    /// Every recorded column: the output stream's first, then those kept for memory only.
     pub columns: &'a [(String, Slot)],
+    /// The values of one row (one per column), reused.
+    pub row: Vec<f64>,
+    /// The output stream and how many of `columns` (from the first) it gets.
+    pub stream: Option<(&'a mut dyn Write, usize)>,
+    /// The kept results and, per kept column after `time`, its index in `columns`.
+    pub results: &'a mut Results,
+    pub kept: &'a [usize],
+    /// False when nothing is kept in memory (not even the time).
+    pub keep_rows: bool,
     pub every: RecordEvery,
     pub progress: &'a mut dyn FnMut(Progress),
     pub progress_every: usize,
     pub steps: usize,
+    /// Rows recorded so far.
+    pub rows: usize,
 }
 
 impl Recorder<'_> {
     #[inline]
-    pub fn record(&mut self, k: usize, t: f64, buffers: &Buffers) {
+    pub fn record(&mut self, k: usize, t: f64, buffers: &Buffers) -> Result<(), MasterError> {
         if self.every.records(k) {
-            self.results.push_time(t);
-            for (j, (_, slot)) in self.columns.iter().enumerate() {
-                self.results.push(j + 1, buffers.read(*slot));
+            for (value, (_, slot)) in self.row.iter_mut().zip(self.columns) {
+                *value = buffers.read(*slot);
             }
+            if let Some((writer, count)) = &mut self.stream {
+                write_row(*writer, t, &self.row[..*count]).map_err(MasterError::Output)?;
+            }
+            if self.keep_rows {
+                self.results.push_selected(t, &self.row, self.kept);
+            }
+            self.rows += 1;
         }
         if k.is_multiple_of(self.progress_every) || k == self.steps {
             (self.progress)(Progress {
@@ -31,6 +55,7 @@ impl Recorder<'_> {
                 steps: self.steps,
             });
         }
+        Ok(())
     }
 }
 

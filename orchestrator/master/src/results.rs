@@ -1,9 +1,35 @@
-//! The results table: `time`, then one column per recorded value (`component.variable`).
+//! The results table: `time`, then one column per recorded value (`component.variable`), and
+//! the CSV writer that streams rows to a file as they are recorded.
+//!
+//! Memory stays bounded for any run length: a run streams its rows to the output file (when one
+//! is given) and keeps in memory only the columns its caller asks for ([`Retain`]), and never
+//! more than [`MAX_RETAINED_VALUES`] numbers; a run that would need more is refused before it
+//! starts, with a message saying what to do.
 
 use std::io::Write;
 use std::path::Path;
 
 use super::error::MasterError;
+
+/// The most numbers (rows times kept columns, `time` included) a run keeps in memory: 10^8, i.e.
+/// 800 MB. A run that would keep more is refused before it starts; the rows streamed to the
+/// output file are not counted (they are written as they are recorded and never held).
+pub const MAX_RETAINED_VALUES: usize = 100_000_000;
+
+/// Which recorded columns a run keeps in memory (the returned [`Results`]); the output file, if
+/// any, gets every recorded column either way.
+#[derive(Clone, Debug, PartialEq, Eq, Default)]
+pub enum Retain {
+    /// Every recorded column (the default).
+    #[default]
+    All,
+    /// `time` and these columns (result-column names or aliases: system output connectors). A
+    /// name that is not among the recorded columns is recorded for memory only.
+    Columns(Vec<String>),
+    /// Nothing: the returned results have the column names and no rows (a run that only
+    /// streams to a file).
+    Nothing,
+}
 
 /// Recorded values, column by column (all as f64: Booleans as 0/1).
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -29,6 +55,25 @@ impl Results {
         }
     }
 
+    /// Appends a row: the time and one value per column after `time`, in order. Allocates only
+    /// beyond the capacity given to [`with_capacity`](Self::with_capacity).
+    pub fn push_row(&mut self, t: f64, values: &[f64]) {
+        self.columns[0].push(t);
+        for (column, value) in self.columns[1..].iter_mut().zip(values) {
+            column.push(*value);
+        }
+    }
+
+    /// Appends a row from the values of all recorded columns: `row[kept[i]]` goes to column
+    /// `i + 1`. Within the preallocated capacity (the master's case) it allocates nothing.
+    #[inline]
+    pub(crate) fn push_selected(&mut self, t: f64, row: &[f64], kept: &[usize]) {
+        self.columns[0].push(t);
+        for (column, &index) in self.columns[1..].iter_mut().zip(kept) {
+            column.push(row[index]);
+        }
+    }
+
     /// Makes `alias` another name of column `column` (ignored if it names a column already).
     pub fn add_alias(&mut self, alias: &str, column: &str) {
         if self.names.iter().any(|n| n == alias) {
@@ -37,17 +82,6 @@ impl Results {
         if let Some(index) = self.names.iter().position(|n| n == column) {
             self.aliases.push((alias.to_string(), index));
         }
-    }
-
-    /// Appends a row: the time and one value per column (the caller gives them in order).
-    #[inline]
-    pub(crate) fn push_time(&mut self, t: f64) {
-        self.columns[0].push(t);
-    }
-
-    #[inline]
-    pub(crate) fn push(&mut self, column: usize, value: f64) {
-        self.columns[column].push(value);
     }
 
     /// Column names, `time` first.
@@ -128,17 +162,7 @@ impl Results {
 
     /// Writes the table as CSV to any writer.
     pub fn write_csv_to(&self, writer: &mut impl Write) -> std::io::Result<()> {
-        for (j, name) in self.names.iter().enumerate() {
-            if j > 0 {
-                writer.write_all(b",")?;
-            }
-            if name.contains([',', '"', '\n']) {
-                write!(writer, "\"{}\"", name.replace('"', "\"\""))?;
-            } else {
-                writer.write_all(name.as_bytes())?;
-            }
-        }
-        writer.write_all(b"\n")?;
+        write_header(writer, self.names.iter().map(String::as_str))?;
         for i in 0..self.len() {
             for (j, column) in self.columns.iter().enumerate() {
                 if j > 0 {
@@ -152,10 +176,45 @@ impl Results {
     }
 }
 
+/// The header row: names separated by commas, a name with a comma, a quote or a line break
+/// quoted (RFC 4180, quotes doubled), then a line break.
+pub(crate) fn write_header<'n>(
+    writer: &mut (impl Write + ?Sized),
+    names: impl Iterator<Item = &'n str>,
+) -> std::io::Result<()> {
+    for (j, name) in names.enumerate() {
+        if j > 0 {
+            writer.write_all(b",")?;
+        }
+        if name.contains([',', '"', '\n', '\r']) {
+            write!(writer, "\"{}\"", name.replace('"', "\"\""))?;
+        } else {
+            writer.write_all(name.as_bytes())?;
+        }
+    }
+    writer.write_all(b"\n")
+}
+
+/// One row: the time, then `values`, in the form of [`write_number`]; allocates nothing.
+#[inline]
+pub(crate) fn write_row(
+    writer: &mut (impl Write + ?Sized),
+    t: f64,
+    values: &[f64],
+) -> std::io::Result<()> {
+    write_number(writer, t)?;
+    for value in values {
+        writer.write_all(b",")?;
+        write_number(writer, *value)?;
+    }
+    writer.write_all(b"\n")
+}
+
 /// The shortest representation that reads back to the same bits (`ryu`: plain for ordinary
 /// magnitudes, exponent notation for tiny and huge ones), several times faster than `{}` through
 /// `fmt` — a 50 s run at 1 ms writes 1.6 million numbers. Non-finite values as Rust prints them.
-fn write_number(writer: &mut impl Write, value: f64) -> std::io::Result<()> {
+#[inline]
+fn write_number(writer: &mut (impl Write + ?Sized), value: f64) -> std::io::Result<()> {
     if value.is_finite() {
         writer.write_all(ryu::Buffer::new().format_finite(value).as_bytes())
     } else {
@@ -182,8 +241,7 @@ mod tests {
         ];
         let mut results = Results::with_capacity(vec!["a,b".to_string()], values.len());
         for (i, v) in values.iter().enumerate() {
-            results.push_time(i as f64);
-            results.push(1, *v);
+            results.push_row(i as f64, &[*v]);
         }
         let mut out = Vec::new();
         results.write_csv_to(&mut out).unwrap();
@@ -204,8 +262,7 @@ mod tests {
     #[test]
     fn columns_by_name_and_alias() {
         let mut results = Results::with_capacity(vec!["plant.psi".to_string()], 2);
-        results.push_time(0.0);
-        results.push(1, 0.5);
+        results.push_row(0.0, &[0.5]);
         results.add_alias("psi", "plant.psi");
         assert_eq!(results.column("psi"), Some(&[0.5][..]));
         assert_eq!(results.column("plant.psi"), Some(&[0.5][..]));

@@ -1,5 +1,7 @@
 //! The master: initialization, the run, termination.
 
+use std::io::Write;
+
 use ssp_system::{BoundParameter, ResolvedSystem, Value};
 
 use super::algorithm::MasterAlgorithm;
@@ -9,7 +11,7 @@ use super::gauss_seidel::GaussSeidel;
 use super::jacobi::{Jacobi, JacobiThreads};
 use super::plan::Plan;
 use super::recorder::{Progress, Recorder};
-use super::results::Results;
+use super::results::{MAX_RETAINED_VALUES, Results, write_header};
 use super::settings::{Algorithm, MasterSettings, RecordEvery, TimeGrid};
 use super::signals::Signals;
 use super::unit::CoSimulationUnit;
@@ -35,6 +37,19 @@ pub struct Master<U = Box<dyn CoSimulationUnit + Send>> {
     every: RecordEvery,
     settings: MasterSettings,
     finished: bool,
+    rows: usize,
+    ended_early: Option<EarlyEnd>,
+}
+
+/// A run that a component ended before the stop time, as FMI 2.0 lets it: `fmi2DoStep` returned
+/// `fmi2Discard` and `fmi2GetBooleanStatus(fmi2Terminated)` said true. The results end at `time`,
+/// the communication point the refused step started from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EarlyEnd {
+    pub component: String,
+    pub time: f64,
+    /// What the component's FMU said (the importer's message, with what it logged).
+    pub message: String,
 }
 
 impl<U: CoSimulationUnit + Send> Master<U> {
@@ -57,7 +72,14 @@ impl<U: CoSimulationUnit + Send> Master<U> {
         }
         let grid = TimeGrid::new(settings.start_time, settings.stop_time, settings.step_size)?;
         let every = RecordEvery::new(&grid, settings.step_size, settings.output_interval)?;
-        let plan = Plan::new(system, signals, &settings.recording)?;
+        let plan = Plan::new(system, signals, &settings.recording, &settings.retain)?;
+        if plan.keep_rows {
+            let columns = plan.kept.len() + 1;
+            let rows = every.count();
+            if rows.saturating_mul(columns) > MAX_RETAINED_VALUES {
+                return Err(MasterError::TooManyValues { rows, columns });
+            }
+        }
         let algorithm: Box<dyn MasterAlgorithm<U>> = match settings.algorithm {
             Algorithm::GaussSeidel => Box::new(GaussSeidel::new(&plan)),
             Algorithm::Jacobi { threads: false } => Box::new(Jacobi::new(&plan)),
@@ -77,6 +99,8 @@ impl<U: CoSimulationUnit + Send> Master<U> {
             every,
             settings,
             finished: false,
+            rows: 0,
+            ended_early: None,
         })
     }
 
@@ -90,9 +114,40 @@ impl<U: CoSimulationUnit + Send> Master<U> {
         &self.grid
     }
 
-    /// The names of the result columns (after `time`).
+    /// The names of the recorded columns (after `time`), as the output stream gets them.
     pub fn column_names(&self) -> impl Iterator<Item = &str> {
-        self.plan.columns.iter().map(|(name, _)| name.as_str())
+        self.plan.columns[..self.plan.streamed]
+            .iter()
+            .map(|(name, _)| name.as_str())
+    }
+
+    /// Renames the recorded columns (before the run; e.g. to drop the `component.` prefix of a
+    /// one-FMU run): the output stream's header and the results use the new names.
+    pub fn rename_columns(&mut self, mut rename: impl FnMut(&str) -> String) {
+        for (name, _) in &mut self.plan.columns {
+            let renamed = rename(name);
+            for (_, column) in &mut self.plan.aliases {
+                if column == name {
+                    *column = renamed.clone();
+                }
+            }
+            for kept in &mut self.plan.kept_names {
+                if kept == name {
+                    *kept = renamed.clone();
+                }
+            }
+            *name = renamed;
+        }
+    }
+
+    /// The number of rows recorded by the run (streamed or kept).
+    pub fn rows_recorded(&self) -> usize {
+        self.rows
+    }
+
+    /// Set when a component ended the run before the stop time ([`EarlyEnd`]).
+    pub fn ended_early(&self) -> Option<&EarlyEnd> {
+        self.ended_early.as_ref()
     }
 
     /// The units (e.g. to inspect them after the run).
@@ -108,6 +163,17 @@ impl<U: CoSimulationUnit + Send> Master<U> {
     /// [`Master::run`], calling `progress` about a hundred times along the way.
     pub fn run_with_progress(
         &mut self,
+        progress: impl FnMut(Progress),
+    ) -> Result<Results, MasterError> {
+        self.run_streaming(None, progress)
+    }
+
+    /// Runs, writing every recorded row to `stream` as CSV as it is recorded (the header first,
+    /// then one row per recorded point, in the bytes of [`Results::write_csv`]), and returns the
+    /// columns that [`MasterSettings::retain`] keeps. The stream is flushed at the end.
+    pub fn run_streaming(
+        &mut self,
+        mut stream: Option<&mut dyn Write>,
         mut progress: impl FnMut(Progress),
     ) -> Result<Results, MasterError> {
         if self.finished {
@@ -118,26 +184,76 @@ impl<U: CoSimulationUnit + Send> Master<U> {
         self.finished = true;
         self.initialize()?;
 
-        let names = self.plan.columns.iter().map(|(n, _)| n.clone()).collect();
-        let mut results = Results::with_capacity(names, self.every.count());
+        let streamed = self.plan.streamed;
+        if let Some(writer) = stream.as_deref_mut() {
+            let names = std::iter::once("time").chain(
+                self.plan.columns[..streamed]
+                    .iter()
+                    .map(|(n, _)| n.as_str()),
+            );
+            write_header(writer, names).map_err(MasterError::Output)?;
+        }
+        let kept_names: Vec<String> = if self.plan.keep_rows {
+            self.plan.kept_names.clone()
+        } else {
+            self.plan.columns[..streamed]
+                .iter()
+                .map(|(n, _)| n.clone())
+                .collect()
+        };
+        let capacity = if self.plan.keep_rows {
+            self.every.count()
+        } else {
+            0
+        };
+        let mut results = Results::with_capacity(kept_names, capacity);
         let steps = self.grid.steps();
         let mut recorder = Recorder {
-            results: &mut results,
             columns: &self.plan.columns,
+            row: vec![0.0; self.plan.columns.len()],
+            stream: match stream.as_mut() {
+                Some(writer) => Some((&mut **writer as &mut dyn Write, streamed)),
+                None => None,
+            },
+            results: &mut results,
+            kept: &self.plan.kept,
+            keep_rows: self.plan.keep_rows,
             every: self.every,
             progress: &mut progress,
             progress_every: (steps / 100).max(1),
             steps,
+            rows: 0,
         };
-        self.algorithm.run(
+        let outcome = self.algorithm.run(
             &mut self.units,
             &self.plan,
             &mut self.buffers,
             &self.grid,
             &mut recorder,
-        )?;
+        );
+        self.rows = recorder.rows;
+        let mut stop = self.grid.time(steps);
+        match outcome {
+            Ok(()) => {}
+            Err(MasterError::Unit {
+                component,
+                time,
+                source,
+                ..
+            }) if source.is_termination() => {
+                stop = time;
+                self.ended_early = Some(EarlyEnd {
+                    component,
+                    time,
+                    message: source.message().to_string(),
+                });
+            }
+            Err(error) => return Err(error),
+        }
+        if let Some(writer) = stream {
+            writer.flush().map_err(MasterError::Output)?;
+        }
 
-        let stop = self.grid.time(steps);
         for (unit, io) in self.units.iter_mut().zip(&self.plan.units) {
             unit.terminate()
                 .map_err(|e| MasterError::unit(&io.name, "fmi2Terminate", stop, e))?;
@@ -151,14 +267,15 @@ impl<U: CoSimulationUnit + Send> Master<U> {
     fn initialize(&mut self) -> Result<(), MasterError> {
         let start = self.grid.time(0);
         let stop = self.grid.time(self.grid.steps());
-        let tolerance = self.settings.tolerance;
-        for ((unit, io), parameters) in self
+        for (index, ((unit, io), parameters)) in self
             .units
             .iter_mut()
             .zip(&self.plan.units)
             .zip(&self.parameters)
+            .enumerate()
         {
             let fail = |call| move |e| MasterError::unit(&io.name, call, start, e);
+            let tolerance = self.settings.tolerance_of(index);
             unit.setup_experiment(tolerance, start, Some(stop))
                 .map_err(fail("fmi2SetupExperiment"))?;
             for parameter in parameters {

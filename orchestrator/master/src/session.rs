@@ -4,6 +4,7 @@
 //! around a run, in one place.
 
 use std::fmt;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -19,7 +20,7 @@ use super::csv_input::{CsvError, CsvInput};
 use super::error::MasterError;
 use super::recorder::Progress;
 use super::results::Results;
-use super::run::Master;
+use super::run::{EarlyEnd, Master};
 use super::settings::MasterSettings;
 use super::signals::Signals;
 
@@ -56,6 +57,28 @@ pub struct SystemRun {
     pub settings: MasterSettings,
     /// Wall time of the co-simulation itself (initialization to termination).
     pub elapsed: Duration,
+    /// Rows recorded (streamed or kept): `results` may keep fewer columns, or no rows.
+    pub rows: usize,
+    /// Set when a component ended the run before the stop time.
+    pub ended_early: Option<EarlyEnd>,
+    /// Messages the FMUs logged with status fmi2Warning or worse during the run: how many, and
+    /// the first (with its instance name).
+    pub fmu_problems: u64,
+    pub first_fmu_problem: Option<String>,
+    /// Each component's name and the relative tolerance it was set up with (`None`: not
+    /// defined).
+    pub tolerances: Vec<(String, Option<f64>)>,
+}
+
+/// How [`OpenSystem::run_with`] runs, besides the settings.
+#[derive(Default)]
+pub struct RunOptions<'w> {
+    /// Print every FMI call on stderr.
+    pub log_fmi_calls: bool,
+    /// Drop the `component.` prefix of the column names (a one-FMU run, like fmusim).
+    pub bare_column_names: bool,
+    /// Every recorded row, streamed as CSV as it is recorded.
+    pub stream: Option<&'w mut dyn Write>,
 }
 
 /// What a caller sees of a run while it happens.
@@ -229,7 +252,24 @@ impl OpenSystem {
         let step = step_size
             .or(experiment.step_size)
             .unwrap_or(DEFAULT_STEP_SIZE);
-        Ok(MasterSettings::new(start, stop, step))
+        let mut settings = MasterSettings::new(start, stop, step);
+        settings.component_tolerances = self.default_tolerances();
+        Ok(settings)
+    }
+
+    /// Each component's default relative tolerance: its FMU's DefaultExperiment tolerance, if
+    /// it has one (an SSP 1.0 DefaultExperiment has no tolerance, so the FMU's is the only one;
+    /// FMPy's `simulate_fmu` takes the same and leaves it undefined otherwise).
+    pub fn default_tolerances(&self) -> Vec<Option<f64>> {
+        self.fmus
+            .iter()
+            .map(|fmu| {
+                fmu.model_description()
+                    .default_experiment
+                    .as_ref()
+                    .and_then(|e| e.tolerance)
+            })
+            .collect()
     }
 
     /// Instantiates every component, with a call trace on stderr if asked.
@@ -262,18 +302,94 @@ impl OpenSystem {
         log_fmi_calls: bool,
         observer: &mut dyn RunObserver,
     ) -> Result<SystemRun, SessionError> {
-        let units = self.instantiate(log_fmi_calls)?;
+        let options = RunOptions {
+            log_fmi_calls,
+            ..RunOptions::default()
+        };
+        self.run_with(signals, settings, options, observer)
+    }
+
+    /// [`OpenSystem::run`] with a results stream and the other [`RunOptions`].
+    pub fn run_with(
+        &self,
+        signals: Signals,
+        settings: MasterSettings,
+        options: RunOptions<'_>,
+        observer: &mut dyn RunObserver,
+    ) -> Result<SystemRun, SessionError> {
+        let units = self.instantiate(options.log_fmi_calls)?;
         let mut master = Master::new(&self.system, units, signals, settings.clone())?;
+        if master.grid().last_step_shortened() {
+            let grid = master.grid();
+            let steps = grid.steps();
+            let fixed_only = self
+                .fmus
+                .iter()
+                .zip(&self.system.components)
+                .find(|(fmu, _)| {
+                    !fmu.co_simulation()
+                        .can_handle_variable_communication_step_size
+                });
+            if let Some((_, component)) = fixed_only {
+                return Err(SessionError(format!(
+                    "{}: its FMU declares canHandleVariableCommunicationStepSize=\"false\", but \
+                     the run from {} to {} s is not a whole number of steps of {} s (the last \
+                     step would be {} s): choose a stop time or a step size that divide",
+                    component.name,
+                    settings.start_time,
+                    settings.stop_time,
+                    settings.step_size,
+                    grid.step_size(steps - 1)
+                )));
+            }
+        }
+        if options.bare_column_names {
+            let prefixes: Vec<String> = self
+                .system
+                .components
+                .iter()
+                .map(|c| format!("{}.", c.name))
+                .collect();
+            master.rename_columns(|name| {
+                prefixes
+                    .iter()
+                    .find_map(|p| name.strip_prefix(p.as_str()))
+                    .unwrap_or(name)
+                    .to_string()
+            });
+        }
         let system_warnings = self.system.warnings.iter().map(ToString::to_string);
         for warning in system_warnings.chain(master.warnings().iter().cloned()) {
             observer.warning(&warning);
         }
         let started = Instant::now();
-        let results = master.run_with_progress(|p| observer.progress(p))?;
+        let outcome = master.run_streaming(options.stream, |p| observer.progress(p));
+        let elapsed = started.elapsed();
+        let (mut fmu_problems, mut first_fmu_problem) = (0, None);
+        for unit in master.units_mut().iter() {
+            let (count, first) = unit.logged_problems();
+            fmu_problems += count;
+            if first_fmu_problem.is_none() {
+                first_fmu_problem = first.map(|m| format!("{}: {m}", unit.name()));
+            }
+        }
+        let results = outcome?;
+        let tolerances = self
+            .system
+            .components
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.name.clone(), settings.tolerance_of(i)))
+            .collect();
         Ok(SystemRun {
+            tolerances,
             results,
             settings,
-            elapsed: started.elapsed(),
+            elapsed,
+            rows: master.rows_recorded(),
+            ended_early: master.ended_early().cloned(),
+            fmu_problems,
+            first_fmu_problem,
         })
     }
 }

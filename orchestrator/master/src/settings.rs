@@ -1,6 +1,7 @@
 //! Run settings and the communication-point grid.
 
 use super::error::MasterError;
+use super::results::Retain;
 
 /// How a communication step is coordinated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -39,9 +40,18 @@ pub struct MasterSettings {
     /// Record every `output_interval` (a multiple of the step size) instead of every
     /// communication point; the stop time is always recorded.
     pub output_interval: Option<f64>,
-    /// Passed to `setupExperiment` (`None`: tolerance not defined).
+    /// The relative tolerance given to every unit's `setupExperiment` with
+    /// `toleranceDefined = true`. `None`: each unit gets its entry of `component_tolerances`.
     pub tolerance: Option<f64>,
+    /// Per component (in system order), the tolerance used when `tolerance` is `None` (the
+    /// session fills it from each FMU's DefaultExperiment). A missing or `None` entry: the
+    /// tolerance is not defined (`toleranceDefined = false`), as FMPy does for an FMU whose
+    /// DefaultExperiment has none.
+    pub component_tolerances: Vec<Option<f64>>,
+    /// The recorded columns: what the output stream gets.
     pub recording: Recording,
+    /// What the returned results keep in memory.
+    pub retain: Retain,
 }
 
 impl MasterSettings {
@@ -55,8 +65,16 @@ impl MasterSettings {
             algorithm: Algorithm::GaussSeidel,
             output_interval: None,
             tolerance: None,
+            component_tolerances: Vec::new(),
             recording: Recording::Default,
+            retain: Retain::All,
         }
+    }
+
+    /// The tolerance component `index` is set up with (see [`MasterSettings::tolerance`]).
+    pub fn tolerance_of(&self, index: usize) -> Option<f64> {
+        self.tolerance
+            .or_else(|| self.component_tolerances.get(index).copied().flatten())
     }
 }
 
@@ -71,6 +89,11 @@ pub enum Recording {
     /// These names: `component.variable` (an output or an input: an input records the value it is
     /// given), a system input or a system output connector.
     Variables(Vec<String>),
+    /// Names and glob patterns ([`crate::pattern`]) in order: a pattern selects the matching
+    /// columns of [`Recording::Default`] in their order, a plain name is taken as in
+    /// [`Recording::Variables`]; a column selected twice is recorded once, and a pattern that
+    /// matches nothing is an error. `["*"]` is the same as `Default`.
+    Patterns(Vec<String>),
 }
 
 /// Relative tolerance for "the stop time is a whole number of steps".

@@ -11,6 +11,9 @@ use std::fmt;
 #[derive(Debug)]
 pub struct UnitError {
     message: String,
+    /// The unit asked to end the simulation (FMI 2.0: `fmi2DoStep` returned `fmi2Discard` and
+    /// `fmi2Terminated` is true): the master stops, keeps the results, and terminates.
+    termination: bool,
     source: Option<Box<dyn std::error::Error + Send + Sync + 'static>>,
 }
 
@@ -19,14 +22,29 @@ impl UnitError {
     pub fn new(message: impl Into<String>) -> Self {
         Self {
             message: message.into(),
+            termination: false,
             source: None,
         }
+    }
+
+    /// The unit asks to end the simulation here (not a failure of the run).
+    pub fn termination(error: impl std::error::Error + Send + Sync + 'static) -> Self {
+        Self {
+            termination: true,
+            ..Self::from_error(error)
+        }
+    }
+
+    /// Whether this is a request to end the simulation ([`UnitError::termination`]).
+    pub fn is_termination(&self) -> bool {
+        self.termination
     }
 
     /// An error wrapping another (e.g. the importer's `FmiError`); its message is shown.
     pub fn from_error(error: impl std::error::Error + Send + Sync + 'static) -> Self {
         Self {
             message: error.to_string(),
+            termination: false,
             source: Some(Box::new(error)),
         }
     }

@@ -284,3 +284,60 @@ fn results_csv_reads_back_exactly() {
         .unwrap_err();
     assert!(matches!(error, MasterError::Io { .. }), "{error}");
 }
+
+/// Issue 11 item 14: names are read with RFC 4180 quoting, as the results writer writes them.
+#[test]
+fn quoted_header_names_with_commas_and_quotes_are_read() {
+    let csv = CsvInput::parse("time,\"u1\",\"a,b\"\n0,1,2\n1,3,4\n", None).unwrap();
+    assert_eq!(csv.names, ["u1", "a,b"]);
+    assert_eq!(csv.columns[1], [2.0, 4.0]);
+    let csv = CsvInput::parse("time,\"say \"\"hi\"\"\"\n0,1\n", None).unwrap();
+    assert_eq!(csv.names, ["say \"hi\""]);
+    // A quoted field may hold a line break: the next row's line number counts it.
+    let e = CsvInput::parse("time,\"a\nb\"\n0,1\n1,x\n", None).unwrap_err();
+    assert_eq!(e.line, Some(4), "{e}");
+}
+
+/// A name like `x[1,2]` written by the results writer reads back as the same name.
+#[test]
+fn a_name_with_a_comma_round_trips_through_the_results_writer() {
+    let mut results =
+        cosim_master::Results::with_capacity(vec!["x[1,2]".to_string(), "q\"uote".to_string()], 2);
+    results.push_row(0.0, &[1.5, -2.0]);
+    results.push_row(0.5, &[0.1, 3.0]);
+    let mut text = Vec::new();
+    results.write_csv_to(&mut text).unwrap();
+    let text = String::from_utf8(text).unwrap();
+    assert!(
+        text.starts_with("time,\"x[1,2]\",\"q\"\"uote\"\n"),
+        "{text}"
+    );
+    let back = CsvInput::parse(&text, None).unwrap();
+    assert_eq!(back.names, ["x[1,2]", "q\"uote"]);
+    assert_eq!(back.columns[0], [1.5, 0.1]);
+    assert_eq!(&back.time[..], [0.0, 0.5]);
+}
+
+/// Issue 11 item 4: the duplicate check is linear: a million columns parse (no time is
+/// asserted; the quadratic check took longer than any test run allows). The duplicate among
+/// them is still found, naming it.
+#[test]
+fn a_million_columns_parse_and_a_duplicate_among_them_is_named() {
+    let n = 1_000_000;
+    let mut header = String::from("time");
+    let mut row = String::from("0");
+    for j in 0..n {
+        header.push_str(&format!(",c{j}"));
+        row.push_str(",1");
+    }
+    let text = format!("{header}\n{row}\n");
+    let csv = CsvInput::parse(&text, None).unwrap();
+    assert_eq!(csv.names.len(), n);
+    assert_eq!(csv.names[n - 1], format!("c{}", n - 1));
+    assert_eq!(csv.columns[n - 1], [1.0]);
+
+    let text = format!("{header},c17\n{row},1\n");
+    let e = CsvInput::parse(&text, None).unwrap_err();
+    assert_eq!(e.line, Some(1));
+    assert!(e.message.contains("'c17' appears twice"), "{e}");
+}

@@ -9,7 +9,7 @@ use ce150_study::run::{self, ControllerChoice, StudyRun};
 
 use super::report::{ensure_parent, title};
 use super::scenario::{find_scenario, request};
-use super::system_run::Console;
+use super::system_run::{Console, report_end};
 use super::{CliError, CliResult, CompareArgs};
 
 /// The default comparison: the FISC with its default law against the PID.
@@ -34,11 +34,14 @@ pub fn compare(args: &CompareArgs, quiet: bool) -> CliResult {
     }
     let mut runs: Vec<StudyRun> = Vec::with_capacity(choices.len());
     for choice in &choices {
-        let request = request(scenario, &args.study, a).with_controller(choice);
+        let mut request = request(scenario, &args.study, a).with_controller(choice);
+        // The comparison CSV is written from memory (side by side): keep what is recorded.
+        request.keep_recorded = true;
         let mut console = Console::new(quiet);
         let study =
             run::run(&request, &mut console).map_err(|e| CliError(format!("{choice}: {e}")))?;
         console.finish();
+        report_end(&study.run, quiet, false);
         runs.push(study);
     }
     let labels: Vec<String> = choices.iter().map(ToString::to_string).collect();

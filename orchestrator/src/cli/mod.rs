@@ -85,6 +85,16 @@ pub struct RunOutputs {
     /// Print every FMI call (in fmusim's format) to stderr.
     #[arg(long)]
     pub log_fmi_calls: bool,
+    /// The recorded columns (FMPy's `output=`): names or glob patterns, e.g. `'x[*]' u1`. `*`
+    /// is any run of characters, `?` one character, `\` makes the next one literal; `[` and `]`
+    /// are literal (`x[1]` is the variable x[1]). `'*'`: everything (the default of simulate
+    /// and run; scenario and compare default to the columns their figure and metrics read).
+    #[arg(long, num_args = 1.., value_name = "NAME|PATTERN")]
+    pub output_variables: Vec<String>,
+    /// The relative tolerance given to every FMU's fmi2SetupExperiment (toleranceDefined =
+    /// true). Default: each FMU's DefaultExperiment tolerance, else none (as FMPy).
+    #[arg(long)]
+    pub relative_tolerance: Option<f64>,
 }
 
 #[derive(clap::Args, Debug)]

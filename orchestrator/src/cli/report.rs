@@ -6,7 +6,9 @@ use ce150_study::layout::StudyLayout;
 use ce150_study::metrics::{self, AxisMetrics};
 use ce150_study::plot;
 use ce150_study::run::StudyRun;
-use cosim_master::{Results, SystemRun};
+use std::io::BufWriter;
+
+use cosim_master::SystemRun;
 
 use super::{CliError, CliResult, SystemArgs};
 
@@ -18,23 +20,28 @@ pub fn ensure_parent(path: &Path) -> CliResult {
     Ok(())
 }
 
-/// `--output-file`.
-pub fn write_results(results: &Results, args: &SystemArgs) -> CliResult {
-    if let Some(path) = &args.outputs.output_file {
-        ensure_parent(path)?;
-        results.write_csv(path)?;
+/// The `--output-file` stream: a buffered file, created (with its folder) before the run.
+pub fn output_stream(args: &SystemArgs) -> CliResult<Option<BufWriter<std::fs::File>>> {
+    match &args.outputs.output_file {
+        Some(path) => {
+            ensure_parent(path)?;
+            let file = std::fs::File::create(path)
+                .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+            Ok(Some(BufWriter::with_capacity(1 << 16, file)))
+        }
+        None => Ok(None),
     }
-    Ok(())
 }
 
 /// The line under the metrics table.
 pub fn print_timing(run: &SystemRun) {
     super::print(&format!(
-        "simulated {} s in {:.1} ms ({} communication steps of {} s)\n",
+        "simulated {} s in {:.1} ms ({} communication steps of {} s; {})\n",
         run.settings.stop_time - run.settings.start_time,
         run.elapsed.as_secs_f64() * 1e3,
-        run.results.len().saturating_sub(1),
-        run.settings.step_size
+        run.rows.saturating_sub(1),
+        run.settings.step_size,
+        super::system_run::tolerance_text(run)
     ));
 }
 
@@ -77,6 +84,7 @@ pub fn write_study(
             .cloned()
             .collect();
         all.push(("step_size", run.settings.step_size.to_string()));
+        all.push(("relative_tolerance", super::system_run::tolerance_text(run)));
         all.push((
             "wall_time_ms",
             format!("{:.3}", run.elapsed.as_secs_f64() * 1e3),
@@ -94,7 +102,6 @@ pub fn write_study_run(
     quiet: bool,
     settings: &[(&str, String)],
 ) -> CliResult {
-    write_results(&study.run.results, args)?;
     write_study(
         &study.run,
         &study.layout,

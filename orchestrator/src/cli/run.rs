@@ -3,10 +3,10 @@
 
 use ce150_study::layout::StudyLayout;
 use ce150_study::run::axis_metrics;
-use cosim_master::Signals;
-use cosim_master::session::{self, OpenSystem};
+use cosim_master::session::{self, OpenSystem, RunOptions};
+use cosim_master::{Recording, Retain, Signals};
 
-use super::system_run::{Console, algorithm, locator};
+use super::system_run::{Console, algorithm, locator, report_end};
 use super::{CliError, CliResult, RunArgs, report};
 
 pub fn run_command(args: &RunArgs, quiet: bool) -> CliResult {
@@ -17,16 +17,33 @@ pub fn run_command(args: &RunArgs, quiet: bool) -> CliResult {
     session::add_input_file(&mut signals, a.input_file.as_deref())?;
     let mut settings = open.settings(a.stop_time, a.step_size, None)?;
     settings.algorithm = algorithm(a.algorithm);
+    settings.tolerance = a.outputs.relative_tolerance;
+    if !a.outputs.output_variables.is_empty() {
+        settings.recording = Recording::Patterns(a.outputs.output_variables.clone());
+    }
     // Read before the run, so that a missing annotation fails fast.
     let layout = match (&a.plot, &a.metrics, &open.loaded) {
         (None, None, _) => None,
         (_, _, Some(loaded)) => Some(StudyLayout::from_description(&loaded.description)?),
         (_, _, None) => return Err(CliError("--plot and --metrics need a system file".into())),
     };
+    // Only what the figure and the metrics read stays in memory; the rest is streamed.
+    settings.retain = match &layout {
+        Some(layout) => Retain::Columns(layout.columns()),
+        None => Retain::Nothing,
+    };
+    let mut stream = report::output_stream(a)?;
     let mut console = Console::new(quiet);
-    let run = open.run(signals, settings, a.outputs.log_fmi_calls, &mut console)?;
+    let options = RunOptions {
+        log_fmi_calls: a.outputs.log_fmi_calls,
+        stream: stream.as_mut().map(|s| s as &mut dyn std::io::Write),
+        ..RunOptions::default()
+    };
+    let run = open.run_with(signals, settings, options, &mut console);
     console.finish();
-    report::write_results(&run.results, a)?;
+    let run = run?;
+    drop(stream);
+    report_end(&run, quiet, layout.is_none());
     if let Some(layout) = layout {
         let axes = axis_metrics(&run.results, &layout, None)?;
         report::write_study(

@@ -9,7 +9,7 @@
 use ce150_study::run::{self, ControllerChoice, StudyRequest, SystemChoice};
 use ce150_study::scenarios::{self, Scenario};
 
-use super::system_run::{Console, algorithm};
+use super::system_run::{Console, algorithm, report_end};
 use super::{CliError, CliResult, ScenarioArgs, StudyArgs, SystemArgs, report};
 
 pub fn find_scenario(name: &str) -> CliResult<&'static Scenario> {
@@ -35,6 +35,8 @@ pub fn request(scenario: &'static Scenario, study: &StudyArgs, a: &SystemArgs) -
         step_size: a.step_size,
         algorithm: algorithm(a.algorithm),
         log_fmi_calls: a.outputs.log_fmi_calls,
+        relative_tolerance: a.outputs.relative_tolerance,
+        output_variables: a.outputs.output_variables.clone(),
         ..StudyRequest::new(scenario)
     }
 }
@@ -62,9 +64,17 @@ pub fn scenario(args: &ScenarioArgs, quiet: bool) -> CliResult {
     if let Some(system) = &args.system {
         request.system = SystemChoice::File(system.clone());
     }
+    let mut stream = report::output_stream(a)?;
     let mut console = Console::new(quiet);
-    let study = run::run(&request, &mut console)?;
+    let study = run::run_streaming(
+        &request,
+        stream.as_mut().map(|s| s as &mut dyn std::io::Write),
+        &mut console,
+    );
     console.finish();
+    let study = study?;
+    drop(stream);
+    report_end(&study.run, quiet, false);
     let mut settings = vec![
         ("scenario", scenario.name.to_string()),
         ("controller", study.layout.label.clone()),

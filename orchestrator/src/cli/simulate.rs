@@ -5,11 +5,13 @@
 //! convention. The results have `time` and one column per output (and per input fed from the
 //! file), named as in the FMU.
 
-use cosim_master::session::{self, OpenSystem, split_assignment};
-use cosim_master::{MasterSettings, Signals};
+use std::io::{BufWriter, Write};
+
+use cosim_master::session::{self, OpenSystem, RunOptions, split_assignment};
+use cosim_master::{MasterSettings, Recording, Retain, Signals};
 use fmi_import::Fmu;
 
-use super::system_run::Console;
+use super::system_run::{Console, report_end};
 use super::{CliError, CliResult, SimulateArgs};
 
 pub fn simulate(args: &SimulateArgs, quiet: bool) -> CliResult {
@@ -38,19 +40,40 @@ pub fn simulate(args: &SimulateArgs, quiet: bool) -> CliResult {
     }
     let mut signals = Signals::new();
     session::add_input_file(&mut signals, args.input_file.as_deref())?;
-    let settings = MasterSettings::new(start, stop, interval);
-    let mut console = Console::new(quiet);
-    let mut results = open
-        .run(signals, settings, args.outputs.log_fmi_calls, &mut console)?
-        .results;
-    console.finish();
-    let prefix = format!("{name}.");
-    results.rename_columns(|column| column.strip_prefix(&prefix).unwrap_or(column).to_string());
-    match &args.outputs.output_file {
-        Some(path) => results.write_csv(path)?,
-        None => results
-            .write_csv_to(&mut std::io::stdout().lock())
-            .map_err(|e| CliError(format!("writing the results: {e}")))?,
+    let mut settings = MasterSettings::new(start, stop, interval);
+    settings.component_tolerances = open.default_tolerances();
+    settings.tolerance = args.outputs.relative_tolerance;
+    if !args.outputs.output_variables.is_empty() {
+        // The user names the FMU's variables; the columns are `component.variable`.
+        let patterns = args
+            .outputs
+            .output_variables
+            .iter()
+            .map(|p| format!("{name}.{p}"))
+            .collect();
+        settings.recording = Recording::Patterns(patterns);
     }
+    // Streamed to the file or stdout as the run goes: nothing is kept in memory.
+    settings.retain = Retain::Nothing;
+    let stdout = std::io::stdout();
+    let mut stream: Box<dyn Write> = match &args.outputs.output_file {
+        Some(path) => Box::new(BufWriter::with_capacity(
+            1 << 16,
+            std::fs::File::create(path)
+                .map_err(|e| CliError(format!("{}: {e}", path.display())))?,
+        )),
+        None => Box::new(BufWriter::with_capacity(1 << 16, stdout.lock())),
+    };
+    let mut console = Console::new(quiet);
+    let options = RunOptions {
+        log_fmi_calls: args.outputs.log_fmi_calls,
+        bare_column_names: true,
+        stream: Some(&mut *stream),
+    };
+    let run = open.run_with(signals, settings, options, &mut console);
+    console.finish();
+    let run = run?;
+    drop(stream);
+    report_end(&run, quiet, true);
     Ok(())
 }

@@ -204,6 +204,27 @@ impl StudyLayout {
         Ok(layout)
     }
 
+    /// The result columns the metrics and the figure read: each axis's output, reference and
+    /// control, then every panel's series, each once, in that order. A study run records (and
+    /// keeps in memory) these, and by default writes only these to its CSV.
+    pub fn columns(&self) -> Vec<String> {
+        let mut columns: Vec<String> = Vec::new();
+        let axes = self
+            .axes
+            .iter()
+            .flat_map(|a| [&a.output, &a.reference, &a.control]);
+        let series = self
+            .panels
+            .iter()
+            .flat_map(|p| p.series.iter().map(|s| &s.column));
+        for name in axes.chain(series) {
+            if !columns.contains(name) {
+                columns.push(name.clone());
+            }
+        }
+        columns
+    }
+
     /// The variant called `name`, or the default one for `None`.
     pub fn variant(&self, name: Option<&str>) -> Result<Option<&Variant>, StudyError> {
         match name {

@@ -2,11 +2,12 @@
 //! annotation), with a preset, a variant and any extra start values; and its metrics.
 
 use std::fmt;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use cosim_master::session::{self, OpenSystem, RunObserver, SystemRun};
-use cosim_master::{Algorithm, Signal, Signals};
+use cosim_master::session::{self, OpenSystem, RunObserver, RunOptions, SystemRun};
+use cosim_master::{Algorithm, Recording, Retain, Signal, Signals};
 use ssp_system::{Location, ParameterValue, read_ssv};
 
 use crate::StudyError;
@@ -85,6 +86,15 @@ pub struct StudyRequest {
     pub step_size: Option<f64>,
     pub algorithm: Algorithm,
     pub log_fmi_calls: bool,
+    /// `--relative-tolerance`: for every component (else each FMU's DefaultExperiment's).
+    pub relative_tolerance: Option<f64>,
+    /// `--output-variables`: names and patterns of the recorded columns; empty: the columns the
+    /// figure and the metrics read ([`StudyLayout::columns`]); `*`: everything a run records by
+    /// default.
+    pub output_variables: Vec<String>,
+    /// Keep every recorded column in memory, with those the study reads added to the recording
+    /// (what `compare` writes its CSV from), instead of keeping only those the study reads.
+    pub keep_recorded: bool,
 }
 
 impl StudyRequest {
@@ -103,6 +113,9 @@ impl StudyRequest {
             step_size: None,
             algorithm: Algorithm::GaussSeidel,
             log_fmi_calls: false,
+            relative_tolerance: None,
+            output_variables: Vec::new(),
+            keep_recorded: false,
         }
     }
 
@@ -275,6 +288,16 @@ pub fn scenario_signals(
 
 /// Runs one request.
 pub fn run(request: &StudyRequest, observer: &mut dyn RunObserver) -> Result<StudyRun, StudyError> {
+    run_streaming(request, None, observer)
+}
+
+/// [`run`], streaming the recorded columns as CSV to `stream` while the run goes (the output
+/// file), and keeping in memory only the columns the metrics and the figure read.
+pub fn run_streaming(
+    request: &StudyRequest,
+    stream: Option<&mut dyn Write>,
+    observer: &mut dyn RunObserver,
+) -> Result<StudyRun, StudyError> {
     let (open, layout, system_file, variant) = prepare(request)?;
     let signals = scenario_signals(&open, request.scenario, request.input_file.as_deref())?;
     let mut settings = open.settings(
@@ -283,7 +306,31 @@ pub fn run(request: &StudyRequest, observer: &mut dyn RunObserver) -> Result<Stu
         Some(request.scenario.stop_time),
     )?;
     settings.algorithm = request.algorithm;
-    let run = open.run(signals, settings, request.log_fmi_calls, observer)?;
+    settings.tolerance = request.relative_tolerance;
+    let needed = layout.columns();
+    let mut patterns = if request.output_variables.is_empty() {
+        needed.clone()
+    } else {
+        request.output_variables.clone()
+    };
+    if request.keep_recorded {
+        // The study's columns are plain names: escape nothing, they hold no `*` or `?`.
+        patterns.extend(needed.iter().cloned());
+        settings.retain = Retain::All;
+    } else {
+        settings.retain = Retain::Columns(needed);
+    }
+    settings.recording = if patterns == ["*"] {
+        Recording::Default
+    } else {
+        Recording::Patterns(patterns)
+    };
+    let options = RunOptions {
+        log_fmi_calls: request.log_fmi_calls,
+        stream,
+        ..RunOptions::default()
+    };
+    let run = open.run_with(signals, settings, options, observer)?;
     let metrics = axis_metrics(&run.results, &layout, Some(request.scenario))?;
     Ok(StudyRun {
         run,
@@ -294,7 +341,6 @@ pub fn run(request: &StudyRequest, observer: &mut dyn RunObserver) -> Result<Stu
     })
 }
 
-/// A location for messages about a value given on the command line.
 pub fn option_location(option: &str) -> Location {
     Location::file(Path::new(option))
 }
