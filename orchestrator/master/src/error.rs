@@ -76,10 +76,11 @@ impl fmt::Display for MasterError {
             Self::Output(e) => write!(f, "writing the results: {e}"),
             Self::TooManyValues { rows, columns } => write!(
                 f,
-                "the run would keep {rows} rows of {columns} columns in memory, more than the \
-                 limit of {} values ({} MB): write the results to a file with --output-file \
-                 (streamed, any length), record fewer points (--output-interval) or fewer \
-                 columns (--output-variables), or shorten the run",
+                "the run would keep {rows} rows of {columns} columns in memory (for its metrics, \
+                 figure or returned results), more than the limit of {} values ({} MB): record \
+                 fewer points (--output-interval, a larger --step-size) or shorten the run; a \
+                 run that only writes its results to --output-file or stdout streams them with \
+                 no limit",
                 crate::results::MAX_RETAINED_VALUES,
                 crate::results::MAX_RETAINED_VALUES * 8 / 1_000_000
             ),
