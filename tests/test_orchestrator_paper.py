@@ -81,6 +81,7 @@ def scenario_run(orchestrator_bin, repo_root, tmp_path_factory):
         csv_path, metrics_path = out_dir / f"{stem}.csv", out_dir / f"{stem}.json"
         command = [str(orchestrator_bin), "scenario", name, "--preset", preset,
                    "--step-size", str(H), "--output-file", str(csv_path),
+                   "--output-variables", "*",
                    "--metrics", str(metrics_path), "--quiet"]
         if switching is not None:
             command += ["--switching", switching]

@@ -56,9 +56,10 @@ def read_csv(path: Path) -> dict[str, np.ndarray]:
 def orchestrator_command(output: Path, scenario: str = "step", preset: str = "paper",
                          algorithm: str | None = None, switching: str | None = None,
                          quiet: bool = True, binary: Path = ORCHESTRATOR) -> list[str]:
-    """``orchestrator scenario NAME --preset P --step-size 0.001 --output-file X.csv``."""
+    """``orchestrator scenario NAME --preset P --step-size 0.001 --output-file X.csv
+    --output-variables '*'`` (every column: the scenario's default CSV has only the study's)."""
     command = [str(binary), "scenario", scenario, "--preset", preset, "--step-size", str(H),
-               "--output-file", str(output)]
+               "--output-file", str(output), "--output-variables", "*"]
     if algorithm is not None:
         command += ["--algorithm", algorithm]
     if switching is not None:
