@@ -419,3 +419,77 @@ fn a_billion_step_run_streams_with_bounded_memory() {
     // 10^9 rows preallocated would be 48 GB; the streaming run holds a few MB.
     assert!(rss_kb > 0 && rss_kb < 100_000, "VmRSS {rss_kb} kB");
 }
+
+/// In a system, each component gets its own FMU's DefaultExperiment tolerance (an SSP 1.0
+/// DefaultExperiment has none); `--relative-tolerance` gives every component the same one.
+#[test]
+fn a_system_run_gives_each_component_its_own_default_tolerance() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (a, b) = (d.join("a"), d.join("b"));
+    std::fs::create_dir_all(&a).unwrap();
+    std::fs::create_dir_all(&b).unwrap();
+    std::fs::rename(
+        probe_fmu(
+            &a,
+            &Flags {
+                tolerance: Some("1e-4"),
+                ..Flags::default()
+            },
+        ),
+        d.join("A.fmu"),
+    )
+    .unwrap();
+    std::fs::rename(probe_fmu(&b, &Flags::default()), d.join("B.fmu")).unwrap();
+    let ssd = d.join("two.ssd");
+    std::fs::write(
+        &ssd,
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="1.0" name="two">
+  <ssd:System name="two">
+    <ssd:Elements>
+      <ssd:Component name="a" type="application/x-fmu-sharedlibrary" source="A.fmu"/>
+      <ssd:Component name="b" type="application/x-fmu-sharedlibrary" source="B.fmu"/>
+    </ssd:Elements>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="0.2"/>
+</ssd:SystemStructureDescription>
+"#,
+    )
+    .unwrap();
+    let out = d.join("out.csv");
+    let args = [
+        "run",
+        ssd.to_str().unwrap(),
+        "--step-size",
+        "0.1",
+        "--output-file",
+        out.to_str().unwrap(),
+        "--output-variables",
+        "*.tol",
+    ];
+    let output = run(&args);
+    let stderr = text(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("relative tolerance from the DefaultExperiments: a 0.0001, b not defined"),
+        "{stderr}"
+    );
+    let written = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<&str> = written.lines().collect();
+    assert_eq!(rows[0], "time,a.tol,b.tol");
+    assert!(
+        rows[1..].iter().all(|r| r.ends_with(",0.0001,-1.0")),
+        "{written}"
+    );
+
+    let mut forced = args.to_vec();
+    forced.extend(["--relative-tolerance", "1e-6"]);
+    assert!(run(&forced).status.success());
+    let written = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        written.lines().skip(1).all(|r| r.ends_with(",1e-6,1e-6")),
+        "{written}"
+    );
+}

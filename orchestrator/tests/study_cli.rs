@@ -346,3 +346,119 @@ fn a_copied_binary_runs_next_to_the_packaged_files() {
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("ce150-fisc.ssp"), "{stderr}");
 }
+
+/// Issue 12 item 3: `scenario` writes by default only the columns its figure and metrics read
+/// (the study annotation's axes, then its panels); `--output-variables '*'` writes everything,
+/// with the same values; a pattern selects among everything. Item 1: the tolerance used is in
+/// the metrics JSON and on the timing line.
+#[test]
+fn scenario_output_defaults_to_the_study_columns_and_says_its_tolerance() {
+    let Some(fmus) = packaged_dir("scenario_output_defaults_to_the_study_columns") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let system = fmus.join("ce150-fisc.ssp");
+    let system = system.to_str().unwrap();
+    let trimmed = d.join("trimmed.csv");
+    let full = d.join("full.csv");
+    let picked = d.join("picked.csv");
+    let metrics = d.join("m.json");
+    let common = ["scenario", "step", "--system", system, "--stop-time", "0.5"];
+    fn with<'a>(common: &[&'a str], extra: &[&'a str]) -> Vec<&'a str> {
+        let mut args = common.to_vec();
+        args.extend_from_slice(extra);
+        args
+    }
+    let stdout = ok(
+        &run(
+            Path::new(BINARY),
+            &with(
+                &common,
+                &[
+                    "--output-file",
+                    trimmed.to_str().unwrap(),
+                    "--metrics",
+                    metrics.to_str().unwrap(),
+                    "--relative-tolerance",
+                    "1e-5",
+                ],
+            ),
+            d,
+        ),
+        "scenario step",
+    );
+    assert!(
+        stdout.contains("relative tolerance 0.00001 (--relative-tolerance)"),
+        "{stdout}"
+    );
+    let json = std::fs::read_to_string(&metrics).unwrap();
+    assert!(
+        json.contains(
+            "\"relative_tolerance\": \"relative tolerance 0.00001 (--relative-tolerance)\""
+        ),
+        "{json}"
+    );
+    let expected = [
+        "time",
+        "plant.x[1]",
+        "controller.psi_ref",
+        "controller.u1",
+        "plant.x[5]",
+        "controller.phi_ref",
+        "controller.u2",
+        "controller.sigma_h",
+        "controller.sigma_v",
+        "controller.a_h21",
+        "controller.a_h22",
+        "controller.a_h23",
+        "controller.a_v22",
+        "controller.a_v23",
+        "controller.a_v55",
+    ];
+    assert_eq!(header(&trimmed), expected);
+
+    ok(
+        &run(
+            Path::new(BINARY),
+            &with(
+                &common,
+                &[
+                    "--output-file",
+                    full.to_str().unwrap(),
+                    "--output-variables",
+                    "*",
+                ],
+            ),
+            d,
+        ),
+        "scenario step --output-variables '*'",
+    );
+    let all = header(&full);
+    assert_eq!(all.len(), 33, "{all:?}");
+    for name in &expected {
+        assert_eq!(column(&trimmed, name), column(&full, name), "{name}");
+    }
+
+    ok(
+        &run(
+            Path::new(BINARY),
+            &with(
+                &common,
+                &[
+                    "--output-file",
+                    picked.to_str().unwrap(),
+                    "--output-variables",
+                    "plant.x[?]",
+                    "controller.u?",
+                ],
+            ),
+            d,
+        ),
+        "scenario step --output-variables patterns",
+    );
+    let mut wanted: Vec<String> = vec!["time".to_string()];
+    wanted.extend((1..=9).map(|i| format!("plant.x[{i}]")));
+    wanted.extend(["controller.u1".to_string(), "controller.u2".to_string()]);
+    assert_eq!(header(&picked), wanted);
+}
