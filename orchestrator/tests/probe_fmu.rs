@@ -484,6 +484,35 @@ fn a_system_run_gives_each_component_its_own_default_tolerance() {
         "{written}"
     );
 
+    // A component that asks to end at t = stop_at ends the run for every algorithm.
+    for algorithm in ["gauss-seidel", "jacobi", "jacobi-threads"] {
+        let output = run(&[
+            "run",
+            ssd.to_str().unwrap(),
+            "--step-size",
+            "0.5",
+            "--stop-time",
+            "20",
+            "--algorithm",
+            algorithm,
+            "--start-value",
+            "b.stop_at=3",
+            "--output-file",
+            out.to_str().unwrap(),
+        ]);
+        let stderr = text(&output.stderr);
+        assert_eq!(output.status.code(), Some(0), "{algorithm}: {stderr}");
+        assert!(
+            stderr.contains("b asked to end the simulation at t = 3"),
+            "{algorithm}: {stderr}"
+        );
+        let written = std::fs::read_to_string(&out).unwrap();
+        assert!(
+            written.lines().last().unwrap().starts_with("3.0,"),
+            "{algorithm}: {written}"
+        );
+    }
+
     let mut forced = args.to_vec();
     forced.extend(["--relative-tolerance", "1e-6"]);
     assert!(run(&forced).status.success());

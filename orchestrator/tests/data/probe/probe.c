@@ -13,6 +13,9 @@
  *   6 stop_at  parameter, start 9: a step that would pass it returns fmi2Discard and
  *              fmi2GetBooleanStatus(fmi2Terminated) returns true (like the Reference FMU Stair)
  *   7 warn_at  parameter, start -1: from this time on (if >= 0), each step logs a warning
+ *
+ * An instance named "no-tool" is refused (fmi2Instantiate returns NULL), as an FMU whose
+ * execution tool is missing refuses.
  */
 #include <stdarg.h>
 #include <stdlib.h>
@@ -63,6 +66,11 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String 
                                      fmi2Boolean visible, fmi2Boolean logging) {
     (void)guid; (void)resources; (void)visible; (void)logging;
     if (type != 1 || callbacks == NULL) return NULL;
+    if (name != NULL && strcmp(name, "no-tool") == 0) {
+        callbacks->logger(callbacks->componentEnvironment, name, 3, "logStatusError",
+                          "cannot reach the execution tool");
+        return NULL;
+    }
     Probe *p = calloc(1, sizeof(Probe));
     if (p == NULL) return NULL;
     p->callbacks = *callbacks;
