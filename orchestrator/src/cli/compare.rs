@@ -9,7 +9,7 @@ use ce150_study::run::{self, ControllerChoice, StudyRun};
 
 use super::report::{ensure_parent, title};
 use super::scenario::{find_scenario, request};
-use super::system_run::{Console, report_end};
+use super::system_run::{Console, report_end, tolerance_text};
 use super::{CliError, CliResult, CompareArgs};
 
 /// The default comparison: the FISC with its default law against the PID.
@@ -85,11 +85,18 @@ pub fn compare(args: &CompareArgs, quiet: bool) -> CliResult {
         let step = runs
             .first()
             .map_or(String::new(), |r| r.run.settings.step_size.to_string());
+        let tolerance = runs
+            .first()
+            .map_or(String::new(), |r| tolerance_text(&r.run));
         std::fs::write(
             path,
             metrics::comparison_json(
                 scenario.name,
-                &[("preset", args.study.preset.clone()), ("step_size", step)],
+                &[
+                    ("preset", args.study.preset.clone()),
+                    ("step_size", step),
+                    ("relative_tolerance", tolerance),
+                ],
                 &rows,
             ),
         )
