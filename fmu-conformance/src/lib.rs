@@ -440,6 +440,28 @@ enum RawMisuse {
 /// in the error state, where `fmi2DoStep` is refused again).
 fn raw_status(instance: &mut Instance, misuse: RawMisuse) -> Result<(), FmiError> {
     let (c, f) = instance.raw();
+    // The FMU-state functions are optional in the importer (absent unless the capability is
+    // declared). An FMU under these checks declares canGetAndSetFMUstate and
+    // canSerializeFMUstate, so the importer found them; if one is missing all the same, the
+    // misuse cannot be refused and the check fails (reported as a call that did not fail).
+    let (
+        Some(get_state),
+        Some(set_state),
+        Some(free_state),
+        Some(state_size),
+        Some(serialize),
+        Some(deserialize),
+    ) = (
+        f.fmi2GetFMUstate,
+        f.fmi2SetFMUstate,
+        f.fmi2FreeFMUstate,
+        f.fmi2SerializedFMUstateSize,
+        f.fmi2SerializeFMUstate,
+        f.fmi2DeSerializeFMUstate,
+    )
+    else {
+        return Ok(());
+    };
     let status = match misuse {
         // SAFETY: vr is NULL on purpose with nvr = 1; value points at one writable double.
         RawMisuse::NullVr => unsafe { (f.fmi2GetReal)(c, ptr::null(), 1, &mut 0.0) },
@@ -464,32 +486,31 @@ fn raw_status(instance: &mut Instance, misuse: RawMisuse) -> Result<(), FmiError
             let bytes = [0 as fmi2Byte; 16];
             let mut state: fmi2FMUstate = ptr::null_mut();
             // SAFETY: as above, with 16 bytes and a writable state slot.
-            unsafe { (f.fmi2DeSerializeFMUstate)(c, bytes.as_ptr(), HUGE, &mut state) }
+            unsafe { deserialize(c, bytes.as_ptr(), HUGE, &mut state) }
         }
         // SAFETY: a NULL state on purpose.
-        RawMisuse::NullState => unsafe { (f.fmi2SetFMUstate)(c, ptr::null_mut()) },
+        RawMisuse::NullState => unsafe { set_state(c, ptr::null_mut()) },
         RawMisuse::ForeignState => {
             let mut not_a_state = [0u64; 32];
             // SAFETY: the pointer is to readable memory the FMU did not allocate: it must be
             // refused without being dereferenced as a state.
-            unsafe { (f.fmi2SetFMUstate)(c, not_a_state.as_mut_ptr().cast()) }
+            unsafe { set_state(c, not_a_state.as_mut_ptr().cast()) }
         }
         RawMisuse::WrongSize => {
             let mut state: fmi2FMUstate = ptr::null_mut();
             // SAFETY: a writable state slot.
-            let got = unsafe { (f.fmi2GetFMUstate)(c, &mut state) };
+            let got = unsafe { get_state(c, &mut state) };
             if got != fmi2Status::OK {
                 got
             } else {
                 let mut size = 0usize;
                 // SAFETY: state was just created by this instance; size is writable.
-                unsafe { (f.fmi2SerializedFMUstateSize)(c, state, &mut size) };
+                unsafe { state_size(c, state, &mut size) };
                 let mut buffer = vec![0 as fmi2Byte; size + 16];
                 // SAFETY: the buffer has size + 16 bytes; we announce size + 1, which is wrong.
-                let status =
-                    unsafe { (f.fmi2SerializeFMUstate)(c, state, buffer.as_mut_ptr(), size + 1) };
+                let status = unsafe { serialize(c, state, buffer.as_mut_ptr(), size + 1) };
                 // SAFETY: state belongs to this instance; freeing is allowed in the error state.
-                unsafe { (f.fmi2FreeFMUstate)(c, &mut state) };
+                unsafe { free_state(c, &mut state) };
                 status
             }
         }
@@ -888,6 +909,27 @@ pub fn check_foreign_instance(
     }
     let (c, _) = victim.raw();
     let f = subject.fmu.functions();
+    let (
+        Some(get_state),
+        Some(set_state),
+        Some(free_state),
+        Some(state_size),
+        Some(serialize),
+        Some(deserialize),
+    ) = (
+        f.fmi2GetFMUstate,
+        f.fmi2SetFMUstate,
+        f.fmi2FreeFMUstate,
+        f.fmi2SerializedFMUstateSize,
+        f.fmi2SerializeFMUstate,
+        f.fmi2DeSerializeFMUstate,
+    )
+    else {
+        return Err(
+            "the foreign-instance check calls the FMU-state functions; this FMU lacks some"
+                .to_string(),
+        );
+    };
     let vr = [0u32];
     let (mut real, mut integer, mut boolean) = ([0.0], [0], [fmi2False]);
     let mut string: [fmi2String; 1] = [ptr::null()];
@@ -941,32 +983,20 @@ pub fn check_foreign_instance(
                 (f.fmi2GetString)(c, v, 1, string.as_mut_ptr()),
             ),
             ("fmi2SetString", (f.fmi2SetString)(c, v, 1, string.as_ptr())),
-            ("fmi2GetFMUstate", (f.fmi2GetFMUstate)(c, &mut state)),
-            ("fmi2SetFMUstate", (f.fmi2SetFMUstate)(c, state)),
-            ("fmi2FreeFMUstate", (f.fmi2FreeFMUstate)(c, &mut state)),
+            ("fmi2GetFMUstate", get_state(c, &mut state)),
+            ("fmi2SetFMUstate", set_state(c, state)),
+            ("fmi2FreeFMUstate", free_state(c, &mut state)),
             (
                 "fmi2SerializedFMUstateSize",
-                (f.fmi2SerializedFMUstateSize)(c, state, &mut size),
+                state_size(c, state, &mut size),
             ),
             (
                 "fmi2SerializeFMUstate",
-                (f.fmi2SerializeFMUstate)(c, state, bytes.as_mut_ptr(), bytes.len()),
+                serialize(c, state, bytes.as_mut_ptr(), bytes.len()),
             ),
             (
                 "fmi2DeSerializeFMUstate",
-                (f.fmi2DeSerializeFMUstate)(c, bytes.as_ptr(), bytes.len(), &mut state),
-            ),
-            (
-                "fmi2GetDirectionalDerivative",
-                (f.fmi2GetDirectionalDerivative)(c, v, 1, v, 1, real.as_ptr(), real.as_mut_ptr()),
-            ),
-            (
-                "fmi2SetRealInputDerivatives",
-                (f.fmi2SetRealInputDerivatives)(c, v, 1, integer.as_ptr(), real.as_ptr()),
-            ),
-            (
-                "fmi2GetRealOutputDerivatives",
-                (f.fmi2GetRealOutputDerivatives)(c, v, 1, integer.as_ptr(), real.as_mut_ptr()),
+                deserialize(c, bytes.as_ptr(), bytes.len(), &mut state),
             ),
             (
                 "fmi2GetStatus",
@@ -994,6 +1024,23 @@ pub fn check_foreign_instance(
     };
     // SAFETY: as above; the foreign instance must survive it.
     unsafe { (f.fmi2FreeInstance)(c) };
+    let mut statuses = statuses.to_vec();
+    // The optional functions the importer found (our FMUs export them all).
+    // SAFETY: as above.
+    unsafe {
+        if let Some(directional) = f.fmi2GetDirectionalDerivative {
+            let status = directional(c, v, 1, v, 1, real.as_ptr(), real.as_mut_ptr());
+            statuses.push(("fmi2GetDirectionalDerivative", status));
+        }
+        if let Some(input_derivatives) = f.fmi2SetRealInputDerivatives {
+            let status = input_derivatives(c, v, 1, integer.as_ptr(), real.as_ptr());
+            statuses.push(("fmi2SetRealInputDerivatives", status));
+        }
+        if let Some(output_derivatives) = f.fmi2GetRealOutputDerivatives {
+            let status = output_derivatives(c, v, 1, integer.as_ptr(), real.as_mut_ptr());
+            statuses.push(("fmi2GetRealOutputDerivatives", status));
+        }
+    }
     if let Some((name, status)) = statuses.iter().find(|(_, s)| *s != fmi2Status::Error) {
         return Err(format!(
             "{name} given an instance of {} answered {}, not fmi2Error",
