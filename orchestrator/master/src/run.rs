@@ -100,6 +100,11 @@ impl<U: CoSimulationUnit + Send> Master<U> {
         &mut self.units
     }
 
+    /// Gives the units back (after a run, to reset and reuse them in the next master).
+    pub fn into_units(self) -> Vec<U> {
+        self.units
+    }
+
     /// Initializes, runs to the stop time and terminates; a master runs once.
     pub fn run(&mut self) -> Result<Results, MasterError> {
         self.run_with_progress(|_| {})

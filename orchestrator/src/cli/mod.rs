@@ -4,7 +4,8 @@
 //! - `run SYSTEM.ssd|SYSTEM.ssp`: a system of FMUs;
 //! - `scenario NAME`: a built-in CE150 experiment flown by one controller (the FISC by default);
 //! - `compare NAME`: the same experiment flown by several controllers, overlaid;
-//! - `info FMU`: what `fmpy info` shows.
+//! - `info FMU`: what `fmpy info` shows;
+//! - `sweep SPEC.toml`: a parameter grid / Monte Carlo study of one scenario on every core.
 //!
 //! `main.rs` parses and calls [`execute`]; every failure comes back as one [`CliError`] line.
 
@@ -16,6 +17,7 @@ mod report;
 mod run;
 mod scenario;
 mod simulate;
+mod sweep;
 mod system_run;
 
 use std::path::PathBuf;
@@ -74,6 +76,8 @@ pub enum Command {
         /// The .fmu file.
         fmu: PathBuf,
     },
+    /// Run a parameter grid and/or Monte Carlo study of one scenario on every core.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Options shared by every command that runs something.
@@ -231,6 +235,7 @@ pub fn execute(cli: Cli) -> CliResult {
         Command::Scenario(args) => scenario::scenario(&args, quiet),
         Command::Compare(args) => compare::compare(&args, quiet),
         Command::Info { fmu } => info::info(&fmu),
+        Command::Sweep(args) => sweep::sweep(&args, quiet),
     }
 }
 

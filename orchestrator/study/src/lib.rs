@@ -15,6 +15,7 @@ pub mod metrics;
 pub mod plot;
 pub mod run;
 pub mod scenarios;
+pub mod sweep;
 
 /// Why a study run could not be made: one message for the user.
 #[derive(Debug)]

@@ -173,6 +173,7 @@ pub fn json(scenario: &str, settings: &[(&str, String)], metrics: &[AxisMetrics]
 }
 
 #[cfg(test)]
+#[allow(clippy::items_after_test_module)]
 mod tests {
     use super::*;
 

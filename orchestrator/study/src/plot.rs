@@ -17,7 +17,7 @@ use crate::layout::{AxisLayout, Panel};
 /// A column of the results by name (`time`, `plant.x[1]`, ...).
 pub type Columns<'a> = dyn Fn(&str) -> Option<&'a [f64]> + 'a;
 
-fn register_embedded_font() -> Result<(), String> {
+pub(crate) fn register_embedded_font() -> Result<(), String> {
     static REGISTER: Once = Once::new();
     let mut result = Ok(());
     REGISTER.call_once(|| {
@@ -118,7 +118,7 @@ pub fn write_png(
 pub struct OverlayRun<'a> {
     pub label: &'a str,
     pub axes: &'a [AxisLayout],
-    pub columns: Box<dyn Fn(&str) -> Option<&'a [f64]> + 'a>,
+    pub columns: Box<Columns<'a>>,
 }
 
 /// Writes the overlay of `runs` to `path` (PNG): per axis of the first run, a panel of every
@@ -148,10 +148,10 @@ pub fn write_overlay_png(path: &Path, title: &str, runs: &[OverlayRun<'_>]) -> R
             };
             // (legend, values, the run's index for its colour; None for the dashed reference)
             let mut series: Vec<(String, &[f64], Option<usize>)> = Vec::new();
-            if *what == "output" {
-                if let Some(values) = (first.columns)(&axis.reference) {
-                    series.push((format!("{} reference", axis.name), values, None));
-                }
+            if *what == "output"
+                && let Some(values) = (first.columns)(&axis.reference)
+            {
+                series.push((format!("{} reference", axis.name), values, None));
             }
             for (r, run) in runs.iter().enumerate() {
                 let Some(own) = run.axes.iter().find(|a| a.name == axis.name) else {

@@ -1,0 +1,543 @@
+//! Parameter sweeps and Monte Carlo studies: many runs of one scenario, on every core.
+//!
+//! - [`spec`]: the TOML spec (grid axes, distributions, stop time, outputs), validated;
+//! - [`sample`]: the varied values of run `i`, from the spec and `i` alone;
+//! - [`table`]: the table (one row per run, streamed as CSV), trajectories and the summary;
+//! - [`figures`]: the heat map of a 2-D grid, histograms and the envelope of a Monte Carlo.
+//!
+//! [`Sweep::prepare`] opens the system once (each FMU's library is loaded once per process: the
+//! opened [`fmi_import::Fmu`]s are `Sync` and shared by every worker) and checks every name of
+//! the spec before anything is written. [`Sweep::run`] runs the indices in batches on a rayon
+//! pool; each run takes a set of instances from a pool of idle sets (one per worker at most),
+//! so instances are never shared and are reused across runs through `fmi2Reset`. Rows are
+//! written in index order after each batch: the table is the same bytes for any number of jobs,
+//! and memory holds one batch.
+
+pub mod figures;
+pub mod sample;
+pub mod spec;
+pub mod table;
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use cosim_master::session::{OpenSystem, Silent};
+use cosim_master::{Master, MasterSettings};
+use fmi_import::Instance;
+use model_description::VariableKind;
+use rayon::prelude::*;
+use ssp_system::{Location, ParameterValue, ResolvedSystem, Value, bind_value};
+
+use crate::StudyError;
+use crate::layout::StudyLayout;
+use crate::metrics::AxisMetrics;
+use crate::run::{self, ControllerChoice, StudyRequest, SystemChoice};
+use crate::scenarios::{self, Scenario};
+
+pub use spec::SweepSpec;
+pub use table::{RunRow, RunStatus, SweepSummary};
+
+/// How a sweep runs (not part of its result: the table is the same for any of these).
+#[derive(Clone, Debug)]
+pub struct SweepOptions {
+    /// Worker threads (`None`: every core).
+    pub jobs: Option<usize>,
+    /// Reuse instances between runs through `fmi2Reset` (else instantiate for every run).
+    pub reuse_instances: bool,
+    /// Folders searched for systems and FMUs before the default search path.
+    pub search_dirs: Vec<PathBuf>,
+    /// `COMPONENT=PATH`.
+    pub fmu_overrides: Vec<String>,
+    /// Only runs `first..first + count` of the spec (a chunk of a distributed sweep); `None`:
+    /// every run.
+    pub range: Option<(usize, usize)>,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        Self {
+            jobs: None,
+            reuse_instances: true,
+            search_dirs: Vec::new(),
+            fmu_overrides: Vec::new(),
+            range: None,
+        }
+    }
+}
+
+/// What a varied column sets.
+#[derive(Clone, Copy, Debug)]
+enum Target {
+    StepSize,
+    /// Variable `index` of component `component`'s model description.
+    Variable {
+        component: usize,
+        index: usize,
+    },
+}
+
+/// A sweep ready to run: the spec, the open system with preset, variant and fixed settings
+/// applied, and every varied name resolved.
+pub struct Sweep {
+    pub spec: SweepSpec,
+    pub scenario: &'static Scenario,
+    pub layout: StudyLayout,
+    open: OpenSystem,
+    targets: Vec<Target>,
+    /// Nominal value of each Monte Carlo variable (the system's value before the sweep).
+    nominal: Vec<f64>,
+    settings: MasterSettings,
+    /// Per axis: the control's limits, if the controller declares them (`u1_min`, `u1_max`).
+    control_limits: Vec<Option<(f64, f64)>>,
+    /// The metric columns, `axis.metric`.
+    pub metric_columns: Vec<String>,
+    /// The trajectory columns (result column names).
+    pub trajectory_columns: Vec<String>,
+}
+
+/// The metrics of [`AxisMetrics`] as named values. The destructuring names every field (no
+/// `..`), so a metric added to `AxisMetrics` fails to compile here until it has a column.
+pub fn axis_metric_values(m: &AxisMetrics) -> Vec<(&'static str, Option<f64>)> {
+    let AxisMetrics {
+        axis: _,
+        overshoot_percent,
+        rise_time,
+        settling_time,
+        steady_state_error,
+        iae,
+        control_tv_per_second,
+    } = m;
+    vec![
+        ("overshoot_percent", *overshoot_percent),
+        ("rise_time", *rise_time),
+        ("settling_time", *settling_time),
+        ("steady_state_error", Some(*steady_state_error)),
+        ("iae", Some(*iae)),
+        ("control_tv_per_second", Some(*control_tv_per_second)),
+    ]
+}
+
+/// The metrics a sweep adds to [`AxisMetrics`]: whether the axis' output or control became
+/// non-finite, and the fraction of samples with the control at a limit (if limits are known).
+pub fn sweep_axis_extras(
+    output: &[f64],
+    control: &[f64],
+    limits: Option<(f64, f64)>,
+) -> Vec<(&'static str, Option<f64>)> {
+    let diverged = output.iter().chain(control).any(|v| !v.is_finite());
+    let mut extras = vec![("diverged", Some(if diverged { 1.0 } else { 0.0 }))];
+    if let Some((low, high)) = limits {
+        // At a limit within a relative 1e-9 of the range (the controller clamps exactly).
+        let tolerance = 1e-9 * (high - low).abs().max(1.0);
+        let saturated = control
+            .iter()
+            .filter(|&&u| u <= low + tolerance || u >= high - tolerance)
+            .count();
+        let fraction = if control.is_empty() {
+            None
+        } else {
+            Some(saturated as f64 / control.len() as f64)
+        };
+        extras.push(("saturation_fraction", fraction));
+    }
+    extras
+}
+
+/// A real value of a component's variable as the system binds it (its bound parameter, else
+/// the model description's start).
+fn current_real(open: &OpenSystem, component: usize, index: usize) -> Option<f64> {
+    let md = open.fmus[component].model_description();
+    let variable = &md.model_variables[index];
+    let bound = open.system.components[component]
+        .parameters
+        .iter()
+        .find(|p| p.name == variable.name);
+    match bound.map(|p| &p.value) {
+        Some(Value::Real(v)) => Some(*v),
+        Some(Value::Integer(v)) => Some(f64::from(*v)),
+        _ => match &variable.kind {
+            VariableKind::Real { start, .. } => *start,
+            _ => None,
+        },
+    }
+}
+
+/// Binds `value` to variable `index` of `component` in `system` (replacing an earlier value).
+fn bind_real(
+    open: &OpenSystem,
+    system: &mut ResolvedSystem,
+    component: usize,
+    index: usize,
+    value: f64,
+    location: &Location,
+) -> Result<(), StudyError> {
+    let md = open.fmus[component].model_description();
+    let bound = bind_value(md, index, &ParameterValue::Real(value), location)?;
+    let parameters = &mut system.components[component].parameters;
+    parameters.retain(|p| p.name != bound.name);
+    parameters.push(bound);
+    Ok(())
+}
+
+impl Sweep {
+    /// Opens the spec's system and resolves every name it uses; nothing is run or written.
+    pub fn prepare(spec: SweepSpec, options: &SweepOptions) -> Result<Self, StudyError> {
+        let file = spec.file.display().to_string();
+        let scenario = scenarios::scenario(&spec.scenario).ok_or_else(|| {
+            StudyError(format!(
+                "{file}: scenario: no scenario \"{}\" (choose one of {})",
+                spec.scenario,
+                scenarios::names().join(", ")
+            ))
+        })?;
+        let mut request = StudyRequest::new(scenario);
+        if let Some(controller) = &spec.controller {
+            let choice: ControllerChoice = controller
+                .parse()
+                .map_err(|e: StudyError| StudyError(format!("{file}: controller: {e}")))?;
+            request = request.with_controller(&choice);
+        }
+        if let Some(system) = &spec.system {
+            request.system = SystemChoice::File(system.clone());
+        }
+        if let Some(preset) = &spec.preset {
+            request.preset = preset.clone();
+        }
+        request.search_dirs = options.search_dirs.clone();
+        request.fmu_overrides = options.fmu_overrides.clone();
+        let (mut open, layout, _, _) = run::prepare(&request)?;
+        let settings = open.settings(spec.stop_time, spec.step_size, Some(scenario.stop_time))?;
+
+        let resolve = |open: &OpenSystem, key: &str, name: &str| {
+            let (component, variable) = name.split_once('.').unwrap_or((name, ""));
+            let c = open
+                .component(component)
+                .map_err(|e| StudyError(format!("{file}: {key}: {e}")))?;
+            let md = open.fmus[c].model_description();
+            let index = md
+                .model_variables
+                .iter()
+                .position(|v| v.name == variable)
+                .ok_or_else(|| {
+                    StudyError(format!(
+                        "{file}: {key}: unknown parameter: the component {component} has no \
+                         variable \"{variable}\""
+                    ))
+                })?;
+            if !matches!(md.model_variables[index].kind, VariableKind::Real { .. }) {
+                return Err(StudyError(format!(
+                    "{file}: {key}: {name} is not a Real variable (only Real values are swept)"
+                )));
+            }
+            Ok::<_, StudyError>((c, index))
+        };
+        let location = Location::file(&spec.file);
+        for (name, value) in &spec.set {
+            let (c, index) = resolve(&open, &format!("set.\"{name}\""), name)?;
+            let mut system = open.system.clone();
+            bind_real(&open, &mut system, c, index, *value, &location)
+                .map_err(|e| StudyError(format!("{file}: set.\"{name}\": {e}")))?;
+            open.system = system;
+        }
+        let mut targets = Vec::new();
+        let mut nominal = Vec::new();
+        for axis in &spec.grid {
+            if axis.name == spec::STEP_SIZE_AXIS {
+                targets.push(Target::StepSize);
+                continue;
+            }
+            let key = format!("grid.\"{}\"", axis.name);
+            let (c, index) = resolve(&open, &key, &axis.name)?;
+            // Settable at all (a calculated parameter or a plain output is refused here).
+            let mut probe = open.system.clone();
+            bind_real(&open, &mut probe, c, index, axis.values[0], &location)
+                .map_err(|e| StudyError(format!("{file}: {key}: {e}")))?;
+            targets.push(Target::Variable {
+                component: c,
+                index,
+            });
+        }
+        for variable in spec.monte_carlo.iter().flat_map(|mc| &mc.variables) {
+            let key = format!("monte_carlo.vary.\"{}\"", variable.name);
+            let (c, index) = resolve(&open, &key, &variable.name)?;
+            let value = current_real(&open, c, index);
+            if variable.relative && value.is_none() {
+                return Err(StudyError(format!(
+                    "{file}: {key}: relative to what? {} has no nominal (start) value",
+                    variable.name
+                )));
+            }
+            let value = value.unwrap_or(0.0);
+            let mut probe = open.system.clone();
+            bind_real(&open, &mut probe, c, index, value, &location)
+                .map_err(|e| StudyError(format!("{file}: {key}: {e}")))?;
+            targets.push(Target::Variable {
+                component: c,
+                index,
+            });
+            nominal.push(value);
+        }
+
+        let controller = open.component(&layout.controller)?;
+        let control_limits = layout
+            .axes
+            .iter()
+            .map(|axis| {
+                let variable = axis.control.split_once('.').map_or("", |(_, v)| v);
+                let md = open.fmus[controller].model_description();
+                let find = |suffix: &str| {
+                    let name = format!("{variable}_{suffix}");
+                    let index = md.model_variables.iter().position(|v| v.name == name)?;
+                    current_real(&open, controller, index)
+                };
+                Some((find("min")?, find("max")?))
+            })
+            .collect::<Vec<_>>();
+        let probe = AxisMetrics {
+            axis: String::new(),
+            overshoot_percent: None,
+            rise_time: None,
+            settling_time: None,
+            steady_state_error: 0.0,
+            iae: 0.0,
+            control_tv_per_second: 0.0,
+        };
+        let mut metric_columns = Vec::new();
+        for (axis, limits) in layout.axes.iter().zip(&control_limits) {
+            let extras = sweep_axis_extras(&[], &[], *limits);
+            for (name, _) in axis_metric_values(&probe).into_iter().chain(extras) {
+                metric_columns.push(format!("{}.{name}", axis.name));
+            }
+        }
+        for (name, _) in &spec.pass {
+            if !metric_columns.contains(name) {
+                return Err(StudyError(format!(
+                    "{file}: pass.\"{name}\": no such metric (the metrics are {})",
+                    metric_columns.join(", ")
+                )));
+            }
+        }
+        let figure_metrics = spec
+            .output
+            .heatmap
+            .iter()
+            .map(|m| ("output.heatmap", m))
+            .chain(
+                spec.output
+                    .histograms
+                    .iter()
+                    .flatten()
+                    .map(|m| ("output.histograms", m)),
+            );
+        for (key, name) in figure_metrics {
+            if !metric_columns.contains(name) {
+                return Err(StudyError(format!(
+                    "{file}: {key}: no metric \"{name}\" (the metrics are {})",
+                    metric_columns.join(", ")
+                )));
+            }
+        }
+        // Trajectory columns are checked against what a run records: a run of one step.
+        if !spec.output.trajectories.is_empty() {
+            let signals = run::scenario_signals(&open, scenario, None)?;
+            let mut one_step = settings.clone();
+            one_step.stop_time = one_step.start_time + one_step.step_size;
+            let probe = open.run(signals, one_step, false, &mut Silent)?;
+            for name in &spec.output.trajectories {
+                if probe.results.column(name).is_none() {
+                    return Err(StudyError(format!(
+                        "{file}: output.trajectories: the runs record no column \"{name}\" \
+                         (they record {})",
+                        probe.results.names()[1..].join(", ")
+                    )));
+                }
+            }
+        }
+        Ok(Self {
+            trajectory_columns: spec.output.trajectories.clone(),
+            spec,
+            scenario,
+            layout,
+            open,
+            targets,
+            nominal,
+            settings,
+            control_limits,
+            metric_columns,
+        })
+    }
+
+    /// The number of runs the spec asks for.
+    pub fn runs(&self) -> usize {
+        self.spec.runs()
+    }
+
+    /// The varied values of run `index`.
+    pub fn values(&self, index: usize) -> Vec<f64> {
+        sample::run_values(&self.spec, &self.nominal, index)
+    }
+
+    /// The start-value assignments (`component.variable=value`) and the step size of run `index`:
+    /// what a single `scenario` run with the same values is given.
+    pub fn assignments(&self, index: usize) -> (Vec<String>, Option<f64>) {
+        let mut step = None;
+        let mut assignments = Vec::new();
+        for ((name, target), value) in self
+            .spec
+            .varied()
+            .iter()
+            .zip(&self.targets)
+            .zip(self.values(index))
+        {
+            match target {
+                Target::StepSize => step = Some(value),
+                Target::Variable { .. } => assignments.push(format!("{name}={value:?}")),
+            }
+        }
+        (assignments, step)
+    }
+
+    /// Runs run `index`, on `units` if given (reset instances from an earlier run) else on
+    /// fresh ones; returns the row and the instances for the next run (if they can be reused).
+    fn run_one(
+        &self,
+        index: usize,
+        units: Option<Vec<Instance>>,
+        reuse: bool,
+    ) -> (RunRow, Option<Vec<Instance>>) {
+        let values = self.values(index);
+        let mut row = RunRow::new(index, values.clone());
+        let mut system = self.open.system.clone();
+        let mut settings = self.settings.clone();
+        let location = Location::file(&self.spec.file);
+        for (target, &value) in self.targets.iter().zip(&values) {
+            match *target {
+                Target::StepSize => settings.step_size = value,
+                Target::Variable { component, index } => {
+                    if let Err(e) =
+                        bind_real(&self.open, &mut system, component, index, value, &location)
+                    {
+                        row.fail(e.0);
+                        return (row, units);
+                    }
+                }
+            }
+        }
+        let units = match units {
+            Some(units) => units,
+            None => match self.open.instantiate(false) {
+                Ok(units) => units,
+                Err(e) => {
+                    row.fail(e.0);
+                    return (row, None);
+                }
+            },
+        };
+        let signals = match run::scenario_signals(&self.open, self.scenario, None) {
+            Ok(signals) => signals,
+            Err(e) => {
+                row.fail(e.0);
+                return (row, Some(units));
+            }
+        };
+        let mut master = match Master::new(&system, units, signals, settings) {
+            Ok(master) => master,
+            Err(e) => {
+                // The units are gone with the failed master; the next run instantiates.
+                row.fail(e.to_string());
+                return (row, None);
+            }
+        };
+        let outcome = master.run();
+        let mut units = master.into_units();
+        let reusable = reuse && units.iter_mut().all(|unit| unit.reset().is_ok());
+        let units = reusable.then_some(units);
+        let results = match outcome {
+            Ok(results) => results,
+            Err(e) => {
+                row.fail(e.to_string());
+                return (row, units);
+            }
+        };
+        if let Err(e) = table::fill_row(self, &results, &mut row) {
+            row.fail(e.0);
+        }
+        (row, units)
+    }
+
+    /// Runs every run (or `options.range`) and streams the table to `table`, trajectories to
+    /// `trajectories`; `progress(done, total)` after each batch.
+    pub fn run(
+        &self,
+        options: &SweepOptions,
+        table: &mut dyn Write,
+        mut trajectories: Option<&mut dyn Write>,
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> Result<SweepSummary, StudyError> {
+        let (first, count) = options.range.unwrap_or((0, self.runs()));
+        let end = first.saturating_add(count).min(self.runs());
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(options.jobs.unwrap_or(0))
+            .build()
+            .map_err(|e| StudyError(format!("cannot start the worker pool: {e}")))?;
+        let jobs = pool.current_num_threads();
+        let idle: Mutex<Vec<Vec<Instance>>> = Mutex::new(Vec::new());
+        let mut summary = SweepSummary::new(self);
+        let io = |e: std::io::Error| StudyError(format!("cannot write the table: {e}"));
+        table::write_header(self, table).map_err(io)?;
+        if let Some(out) = trajectories.as_deref_mut() {
+            table::write_trajectory_header(self, out).map_err(io)?;
+        }
+        let started = Instant::now();
+        // Batches long enough that workers rarely wait for the batch's last run.
+        let batch = (jobs * 32).max(1);
+        let mut next = first;
+        progress(0, end - first);
+        while next < end {
+            let stop = (next + batch).min(end);
+            let rows: Vec<RunRow> = pool.install(|| {
+                (next..stop)
+                    .into_par_iter()
+                    .map(|index| {
+                        let units = idle.lock().ok().and_then(|mut idle| idle.pop());
+                        let (row, units) = self.run_one(index, units, options.reuse_instances);
+                        if let (Some(units), Ok(mut idle)) = (units, idle.lock()) {
+                            idle.push(units);
+                        }
+                        row
+                    })
+                    .collect()
+            });
+            for row in &rows {
+                table::write_row(self, row, table).map_err(io)?;
+                if let Some(out) = trajectories.as_deref_mut() {
+                    table::write_trajectory(self, row, out).map_err(io)?;
+                }
+                summary.add(self, row);
+            }
+            next = stop;
+            progress(next - first, end - first);
+        }
+        table.flush().map_err(io)?;
+        summary.elapsed = started.elapsed();
+        summary.jobs = jobs;
+        Ok(summary)
+    }
+
+    /// The control limits of each axis (for the saturation fractions).
+    pub(crate) fn control_limits(&self) -> &[Option<(f64, f64)>] {
+        &self.control_limits
+    }
+
+    /// The stop time of every run.
+    pub fn stop_time(&self) -> f64 {
+        self.settings.stop_time
+    }
+
+    /// The start time of every run.
+    pub fn start_time(&self) -> f64 {
+        self.settings.start_time
+    }
+}

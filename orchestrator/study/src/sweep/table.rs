@@ -1,0 +1,440 @@
+//! The sweep's table: one row per run (`run`, every varied value, `status`, `pass`, every metric
+//! of every axis, `message`), written as CSV in run order; the decimated trajectories in long
+//! form (`run,time,<columns>`); and the summary (counts, pass rate, quantiles) with what the
+//! figures need, accumulated as rows go by.
+//!
+//! Numbers are written by `ryu` (the shortest text that reads back to the same bits), so the
+//! table is exact and, being written in run order, the same bytes for any number of jobs.
+
+use std::fmt::Write as _;
+use std::io::{self, Write};
+use std::time::Duration;
+
+use cosim_master::Results;
+
+use super::{Sweep, axis_metric_values, sweep_axis_extras};
+use crate::StudyError;
+use crate::run;
+
+/// Points of the psi/phi envelope over the run.
+pub const ENVELOPE_POINTS: usize = 501;
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RunStatus {
+    /// Ran to the stop time with finite values.
+    Ok,
+    /// Ran to the stop time, but some recorded value is not finite.
+    Diverged,
+    /// Stopped with an error (the message says which).
+    Failed,
+}
+
+impl RunStatus {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Ok => "ok",
+            Self::Diverged => "diverged",
+            Self::Failed => "failed",
+        }
+    }
+}
+
+/// One run's row.
+#[derive(Clone, Debug)]
+pub struct RunRow {
+    pub index: usize,
+    /// In the order of [`SweepSpec::varied`](super::SweepSpec::varied).
+    pub values: Vec<f64>,
+    pub status: RunStatus,
+    pub message: String,
+    /// In the order of [`Sweep::metric_columns`]; empty for a failed run.
+    pub metrics: Vec<Option<f64>>,
+    /// Decimated trajectory: rows of `time` then the trajectory columns.
+    pub trajectory: Vec<Vec<f64>>,
+    /// Per axis: the output at the envelope times.
+    pub envelope: Vec<Vec<f64>>,
+}
+
+impl RunRow {
+    pub(crate) fn new(index: usize, values: Vec<f64>) -> Self {
+        Self {
+            index,
+            values,
+            status: RunStatus::Ok,
+            message: String::new(),
+            metrics: Vec::new(),
+            trajectory: Vec::new(),
+            envelope: Vec::new(),
+        }
+    }
+
+    pub(crate) fn fail(&mut self, message: String) {
+        self.status = RunStatus::Failed;
+        self.message = message;
+        self.metrics.clear();
+        self.trajectory.clear();
+        self.envelope.clear();
+    }
+}
+
+/// The envelope times: `ENVELOPE_POINTS` evenly over the run.
+pub fn envelope_times(start: f64, stop: f64) -> Vec<f64> {
+    let n = ENVELOPE_POINTS - 1;
+    (0..=n)
+        .map(|k| start + (stop - start) * k as f64 / n as f64)
+        .collect()
+}
+
+/// The value of `column` at the last recorded time not after `t`.
+fn value_at(time: &[f64], column: &[f64], t: f64) -> f64 {
+    let after = time.partition_point(|&s| s <= t);
+    column
+        .get(after.saturating_sub(1))
+        .copied()
+        .unwrap_or(f64::NAN)
+}
+
+/// Fills the metrics, status, trajectory and envelope of `row` from a finished run.
+pub(crate) fn fill_row(
+    sweep: &Sweep,
+    results: &Results,
+    row: &mut RunRow,
+) -> Result<(), StudyError> {
+    let axes = run::axis_metrics(results, &sweep.layout, Some(sweep.scenario))?;
+    let column = |name: &str| {
+        results
+            .column(name)
+            .ok_or_else(|| StudyError(format!("the results have no column {name}")))
+    };
+    for ((metrics, axis), limits) in axes
+        .iter()
+        .zip(&sweep.layout.axes)
+        .zip(sweep.control_limits())
+    {
+        let output = column(&axis.output)?;
+        let control = column(&axis.control)?;
+        row.metrics.extend(
+            axis_metric_values(metrics)
+                .into_iter()
+                .chain(sweep_axis_extras(output, control, *limits))
+                .map(|(_, v)| v),
+        );
+    }
+    let diverged = results
+        .names()
+        .iter()
+        .filter_map(|name| results.column(name))
+        .any(|c| c.iter().any(|v| !v.is_finite()));
+    if diverged {
+        row.status = RunStatus::Diverged;
+        row.message = "a recorded value is not finite".to_string();
+    }
+    let time = results.time();
+    let times = envelope_times(sweep.start_time(), sweep.stop_time());
+    for axis in &sweep.layout.axes {
+        let output = column(&axis.output)?;
+        row.envelope
+            .push(times.iter().map(|&t| value_at(time, output, t)).collect());
+    }
+    if !sweep.trajectory_columns.is_empty() {
+        let columns = sweep
+            .trajectory_columns
+            .iter()
+            .map(|name| column(name))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut push = |i: usize| {
+            let mut values = vec![time[i]];
+            values.extend(columns.iter().map(|c| c[i]));
+            row.trajectory.push(values);
+        };
+        match sweep.spec.output.trajectory_interval {
+            None => (0..time.len()).for_each(&mut push),
+            Some(interval) => {
+                let start = time.first().copied().unwrap_or(0.0);
+                let mut last = None;
+                let mut k = 0usize;
+                loop {
+                    let t = start + k as f64 * interval;
+                    // The first recorded point at or after t (to rounding).
+                    let i = time.partition_point(|&s| s < t - 1e-9 * interval);
+                    if i >= time.len() {
+                        break;
+                    }
+                    if last != Some(i) {
+                        push(i);
+                        last = Some(i);
+                    }
+                    k += 1;
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn write_number(out: &mut dyn Write, value: f64) -> io::Result<()> {
+    if value.is_finite() {
+        out.write_all(ryu::Buffer::new().format_finite(value).as_bytes())
+    } else if value.is_nan() {
+        out.write_all(b"NaN")
+    } else if value > 0.0 {
+        out.write_all(b"inf")
+    } else {
+        out.write_all(b"-inf")
+    }
+}
+
+/// A CSV field: quoted when it holds a comma, a quote or a line break.
+fn write_text(out: &mut dyn Write, text: &str) -> io::Result<()> {
+    if text.contains([',', '"', '\n', '\r']) {
+        let one_line = text.replace(['\n', '\r'], " ").replace('"', "\"\"");
+        write!(out, "\"{one_line}\"")
+    } else {
+        out.write_all(text.as_bytes())
+    }
+}
+
+/// Whether `row` passes: `ok`, and every bound of the spec's `[pass]` met.
+pub fn passes(sweep: &Sweep, row: &RunRow) -> bool {
+    row.status == RunStatus::Ok
+        && sweep.spec.pass.iter().all(|(name, bound)| {
+            sweep
+                .metric_columns
+                .iter()
+                .position(|m| m == name)
+                .and_then(|i| row.metrics.get(i).copied().flatten())
+                .is_some_and(|v| v <= *bound)
+        })
+}
+
+pub(crate) fn write_header(sweep: &Sweep, out: &mut dyn Write) -> io::Result<()> {
+    out.write_all(b"run")?;
+    for name in sweep.spec.varied() {
+        out.write_all(b",")?;
+        write_text(out, name)?;
+    }
+    out.write_all(b",status,pass")?;
+    for name in &sweep.metric_columns {
+        out.write_all(b",")?;
+        write_text(out, name)?;
+    }
+    out.write_all(b",message\n")
+}
+
+pub(crate) fn write_row(sweep: &Sweep, row: &RunRow, out: &mut dyn Write) -> io::Result<()> {
+    write!(out, "{}", row.index)?;
+    for &value in &row.values {
+        out.write_all(b",")?;
+        write_number(out, value)?;
+    }
+    write!(
+        out,
+        ",{},{}",
+        row.status.as_str(),
+        u8::from(passes(sweep, row))
+    )?;
+    for i in 0..sweep.metric_columns.len() {
+        out.write_all(b",")?;
+        if let Some(Some(value)) = row.metrics.get(i) {
+            write_number(out, *value)?;
+        }
+    }
+    out.write_all(b",")?;
+    write_text(out, &row.message)?;
+    out.write_all(b"\n")
+}
+
+pub(crate) fn write_trajectory_header(sweep: &Sweep, out: &mut dyn Write) -> io::Result<()> {
+    out.write_all(b"run,time")?;
+    for name in &sweep.trajectory_columns {
+        out.write_all(b",")?;
+        write_text(out, name)?;
+    }
+    out.write_all(b"\n")
+}
+
+pub(crate) fn write_trajectory(
+    _sweep: &Sweep,
+    row: &RunRow,
+    out: &mut dyn Write,
+) -> io::Result<()> {
+    for values in &row.trajectory {
+        write!(out, "{}", row.index)?;
+        for &value in values {
+            out.write_all(b",")?;
+            write_number(out, value)?;
+        }
+        out.write_all(b"\n")?;
+    }
+    Ok(())
+}
+
+/// What a sweep gives besides its table: counts, and the data of the summary and the figures.
+#[derive(Clone, Debug)]
+pub struct SweepSummary {
+    pub runs: usize,
+    pub ok: usize,
+    pub diverged: usize,
+    pub failed: usize,
+    pub passed: usize,
+    /// The first failure's message (for the user).
+    pub first_failure: Option<(usize, String)>,
+    pub metric_columns: Vec<String>,
+    /// Per metric: its finite values over the `ok` runs.
+    pub metric_values: Vec<Vec<f64>>,
+    /// Per `ok` run: its grid point and its metrics (for the heat map).
+    pub grid_cells: Vec<(usize, Vec<Option<f64>>)>,
+    /// Per axis: the name, and the min and max of the output at each envelope time over the `ok`
+    /// runs.
+    pub envelope: Vec<(String, Vec<f64>, Vec<f64>)>,
+    pub envelope_times: Vec<f64>,
+    pub elapsed: Duration,
+    pub jobs: usize,
+}
+
+impl SweepSummary {
+    pub(crate) fn new(sweep: &Sweep) -> Self {
+        let n = ENVELOPE_POINTS;
+        Self {
+            runs: 0,
+            ok: 0,
+            diverged: 0,
+            failed: 0,
+            passed: 0,
+            first_failure: None,
+            metric_columns: sweep.metric_columns.clone(),
+            metric_values: vec![Vec::new(); sweep.metric_columns.len()],
+            grid_cells: Vec::new(),
+            envelope: sweep
+                .layout
+                .axes
+                .iter()
+                .map(|a| {
+                    (
+                        a.name.clone(),
+                        vec![f64::INFINITY; n],
+                        vec![f64::NEG_INFINITY; n],
+                    )
+                })
+                .collect(),
+            envelope_times: envelope_times(sweep.start_time(), sweep.stop_time()),
+            elapsed: Duration::ZERO,
+            jobs: 0,
+        }
+    }
+
+    pub(crate) fn add(&mut self, sweep: &Sweep, row: &RunRow) {
+        self.runs += 1;
+        self.passed += usize::from(passes(sweep, row));
+        match row.status {
+            RunStatus::Ok => self.ok += 1,
+            RunStatus::Diverged => self.diverged += 1,
+            RunStatus::Failed => self.failed += 1,
+        }
+        if row.status != RunStatus::Ok {
+            if self.first_failure.is_none() {
+                self.first_failure = Some((row.index, row.message.clone()));
+            }
+            return;
+        }
+        for (values, value) in self.metric_values.iter_mut().zip(&row.metrics) {
+            if let Some(v) = value.filter(|v| v.is_finite()) {
+                values.push(v);
+            }
+        }
+        self.grid_cells
+            .push((row.index / sweep.spec.samples(), row.metrics.clone()));
+        for ((_, low, high), outputs) in self.envelope.iter_mut().zip(&row.envelope) {
+            for ((l, h), &v) in low.iter_mut().zip(high.iter_mut()).zip(outputs) {
+                *l = l.min(v);
+                *h = h.max(v);
+            }
+        }
+    }
+
+    /// The `q`-quantile (linear between order statistics) of the values of metric `i`.
+    pub fn quantile(&self, i: usize, q: f64) -> Option<f64> {
+        let mut values = self.metric_values.get(i)?.clone();
+        if values.is_empty() {
+            return None;
+        }
+        values.sort_by(f64::total_cmp);
+        let position = q.clamp(0.0, 1.0) * (values.len() - 1) as f64;
+        let below = position.floor() as usize;
+        let above = (below + 1).min(values.len() - 1);
+        let fraction = position - below as f64;
+        Some(values[below] + fraction * (values[above] - values[below]))
+    }
+
+    /// The summary for stdout.
+    pub fn text(&self, sweep: &Sweep) -> String {
+        let percent = |n: usize| {
+            if self.runs == 0 {
+                0.0
+            } else {
+                100.0 * n as f64 / self.runs as f64
+            }
+        };
+        let mut out = format!(
+            "{} runs: {} ok, {} diverged, {} failed; pass rate {:.1} % ({}/{})",
+            self.runs,
+            self.ok,
+            self.diverged,
+            self.failed,
+            percent(self.passed),
+            self.passed,
+            self.runs
+        );
+        if !sweep.spec.pass.is_empty() {
+            let bounds: Vec<String> = sweep
+                .spec
+                .pass
+                .iter()
+                .map(|(name, bound)| format!("{name} <= {bound}"))
+                .collect();
+            let _ = write!(out, " [pass: ok and {}]", bounds.join(" and "));
+        }
+        out.push('\n');
+        let seconds = self.elapsed.as_secs_f64();
+        if seconds > 0.0 {
+            let _ = writeln!(
+                out,
+                "{seconds:.2} s on {} jobs: {:.1} runs/s",
+                self.jobs,
+                self.runs as f64 / seconds
+            );
+        }
+        if let Some((index, message)) = &self.first_failure {
+            let _ = writeln!(out, "first run not ok: run {index}: {message}");
+        }
+        let width = self
+            .metric_columns
+            .iter()
+            .map(String::len)
+            .max()
+            .unwrap_or(6)
+            .max(6);
+        let _ = writeln!(
+            out,
+            "{:<width$} {:>12} {:>12} {:>12} {:>12} {:>12}",
+            "metric", "min", "5 %", "median", "95 %", "max"
+        );
+        for (i, name) in self.metric_columns.iter().enumerate() {
+            let cell = |q: f64| {
+                self.quantile(i, q)
+                    .map_or("-".to_string(), |v| format!("{v:.5}"))
+            };
+            let _ = writeln!(
+                out,
+                "{name:<width$} {:>12} {:>12} {:>12} {:>12} {:>12}",
+                cell(0.0),
+                cell(0.05),
+                cell(0.5),
+                cell(0.95),
+                cell(1.0)
+            );
+        }
+        out
+    }
+}
