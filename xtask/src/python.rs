@@ -109,3 +109,32 @@ pub fn pytest(venv: &Venv, pythonfmu_dir: Option<&Path>) -> Result<(), String> {
     }
     run(&mut command)
 }
+
+/// Builds the Python package (`orchestrator/python`, PyO3 abi3) into a wheel with the venv's
+/// maturin (`target/wheels/`) and installs it into the venv, replacing an older build.
+pub fn install_orchestrator_wheel(venv: &Venv) -> Result<(), String> {
+    let root = workspace_root();
+    let out = root.join("target").join("wheels");
+    let _ = fs::remove_dir_all(&out);
+    let maturin = venv.dir.join("bin").join("maturin");
+    run(Command::new(&maturin)
+        .args(["build", "--release", "--quiet", "--out"])
+        .arg(&out)
+        .current_dir(root.join("orchestrator").join("python")))?;
+    let wheel = fs::read_dir(&out)
+        .map_err(|e| format!("reading {}: {e}", out.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .find(|p| p.extension().is_some_and(|x| x == "whl"))
+        .ok_or_else(|| format!("maturin wrote no wheel into {}", out.display()))?;
+    run(Command::new(venv.python())
+        .args([
+            "-m",
+            "pip",
+            "install",
+            "--quiet",
+            "--disable-pip-version-check",
+            "--force-reinstall",
+            "--no-deps",
+        ])
+        .arg(&wheel))
+}

@@ -93,6 +93,7 @@ pub fn test(options: &[String]) -> Result<(), String> {
     }
     run(&mut command)?;
     if let Some(venv) = &venv {
+        python::install_orchestrator_wheel(venv)?;
         python::pytest(venv, pythonfmu_dir.as_deref())?;
     }
     Ok(())
@@ -106,6 +107,7 @@ pub fn bench(extra: &[String]) -> Result<(), String> {
     cargo(&["build", "--release", "-p", "orchestrator", "--bins"])?;
     cargo(&["build", "--release", "-p", "ce150-study", "--examples"])?;
     let venv = python::ensure_venv()?;
+    python::install_orchestrator_wheel(&venv)?;
     let mut command = Command::new(venv.python());
     command.arg("tests/bench/bench.py").args(extra);
     python::add_runtime_env(&mut command, &venv);
