@@ -101,7 +101,8 @@ pub fn test(options: &[String]) -> Result<(), String> {
 
 /// `cargo xtask bench`: package the FMUs, build the release orchestrator and the monolithic
 /// baseline (`orchestrator/study/examples/monolithic.rs`), then time every contender
-/// (`tests/bench/bench.py`; `extra` is passed on, e.g. `--repeat 5`).
+/// (`tests/bench/bench.py`; `extra` is passed on, e.g. `--repeat 5`), then the sweep benchmark
+/// (`tests/bench/sweep_bench.py`).
 pub fn bench(extra: &[String]) -> Result<(), String> {
     package::fmus()?;
     cargo(&["build", "--release", "-p", "orchestrator", "--bins"])?;
@@ -110,6 +111,11 @@ pub fn bench(extra: &[String]) -> Result<(), String> {
     python::install_orchestrator_wheel(&venv)?;
     let mut command = Command::new(venv.python());
     command.arg("tests/bench/bench.py").args(extra);
+    python::add_runtime_env(&mut command, &venv);
+    run(&mut command)?;
+    // The sweep benchmark: a 1000-run Monte Carlo on 1 job, every core, Dask and an FMPy pool.
+    let mut command = Command::new(venv.python());
+    command.arg("tests/bench/sweep_bench.py");
     python::add_runtime_env(&mut command, &venv);
     run(&mut command)
 }
