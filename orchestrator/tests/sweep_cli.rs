@@ -279,3 +279,31 @@ fn refusals_are_one_line_and_write_nothing() {
         );
     }
 }
+
+#[test]
+fn fixed_values_and_decimated_trajectories() {
+    let Some(fmus) = packaged_dir("sweep set and trajectories") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let base = "scenario = \"step\"\nstop_time = 0.5\n[grid]\n\"controller.Phi_h\" = [0.05, 0.09]\n\
+                [output]\ntrajectories = [\"plant.x[1]\"]\ntrajectory_interval = 0.1\n";
+    ok(&sweep(dir.path(), &fmus, base, "base.csv", &[]), "base");
+    let with_set = format!("{base}[set]\n\"controller.W_h\" = 0.3\n");
+    ok(&sweep(dir.path(), &fmus, &with_set, "set.csv", &[]), "set");
+    let (header, base_rows) = rows(&std::fs::read_to_string(dir.path().join("base.csv")).unwrap());
+    let (_, set_rows) = rows(&std::fs::read_to_string(dir.path().join("set.csv")).unwrap());
+    let psi_tv = header
+        .iter()
+        .position(|h| h == "psi.control_tv_per_second")
+        .unwrap();
+    assert_ne!(base_rows[0][psi_tv], set_rows[0][psi_tv]);
+    let (_, trajectory) =
+        rows(&std::fs::read_to_string(dir.path().join("set.trajectories.csv")).unwrap());
+    let times: Vec<&str> = trajectory
+        .iter()
+        .filter(|r| r[0] == "1")
+        .map(|r| r[1].as_str())
+        .collect();
+    assert_eq!(times, ["0.0", "0.1", "0.2", "0.3", "0.4", "0.5"]);
+}

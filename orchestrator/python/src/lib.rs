@@ -7,6 +7,7 @@
 //! Python sees exactly what the command line writes. Runs release the GIL.
 
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
 
 use ce150_study::run::{self, ControllerChoice, StudyRequest, SystemChoice};
 use ce150_study::scenarios;
@@ -16,6 +17,36 @@ use cosim_master::{Results, Signals};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
+
+/// The last prepared sweep of this process, by (spec text, file, system folders): the chunks of
+/// a distributed sweep that land on the same worker open the system and load the FMU
+/// libraries once, not once per chunk.
+type PreparedKey = (String, String, Vec<PathBuf>);
+static PREPARED: Mutex<Option<(PreparedKey, Arc<Sweep>)>> = Mutex::new(None);
+
+fn prepared(
+    text: &str,
+    file: &str,
+    system_dirs: Vec<PathBuf>,
+) -> Result<Arc<Sweep>, ce150_study::StudyError> {
+    let key = (text.to_string(), file.to_string(), system_dirs);
+    if let Ok(cache) = PREPARED.lock()
+        && let Some((cached, sweep)) = cache.as_ref()
+        && *cached == key
+    {
+        return Ok(Arc::clone(sweep));
+    }
+    let spec = SweepSpec::parse(text, &PathBuf::from(file))?;
+    let options = SweepOptions {
+        search_dirs: key.2.clone(),
+        ..SweepOptions::default()
+    };
+    let sweep = Arc::new(Sweep::prepare(spec, &options)?);
+    if let Ok(mut cache) = PREPARED.lock() {
+        *cache = Some((key, Arc::clone(&sweep)));
+    }
+    Ok(sweep)
+}
 
 fn error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
@@ -129,15 +160,13 @@ fn sweep_csv(
     system_dirs: Vec<PathBuf>,
     trajectories: bool,
 ) -> PyResult<(Py<PyBytes>, Option<Py<PyBytes>>, usize)> {
-    let spec = SweepSpec::parse(spec, &PathBuf::from(file)).map_err(error)?;
     let (table, traj, runs) = py
         .allow_threads(|| {
+            let prepared = prepared(spec, &file, system_dirs)?;
             let mut options = SweepOptions {
                 jobs,
-                search_dirs: system_dirs,
                 ..SweepOptions::default()
             };
-            let prepared = Sweep::prepare(spec, &options)?;
             let runs = prepared.runs();
             if first.is_some() || count.is_some() {
                 let first = first.unwrap_or(0);
@@ -171,15 +200,8 @@ fn sweep_runs(
     file: String,
     system_dirs: Vec<PathBuf>,
 ) -> PyResult<usize> {
-    let spec = SweepSpec::parse(spec, &PathBuf::from(file)).map_err(error)?;
-    py.allow_threads(|| {
-        let options = SweepOptions {
-            search_dirs: system_dirs,
-            ..SweepOptions::default()
-        };
-        Sweep::prepare(spec, &options).map(|s| s.runs())
-    })
-    .map_err(error)
+    py.allow_threads(|| prepared(spec, &file, system_dirs).map(|s| s.runs()))
+        .map_err(error)
 }
 
 #[pymodule]

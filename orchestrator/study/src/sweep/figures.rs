@@ -81,13 +81,22 @@ pub fn write_heatmap(
     } else {
         metric.to_string()
     };
+    // Segmented coordinates: one segment per grid value, labelled at its centre.
     let mut chart = ChartBuilder::on(&root)
         .caption(&title, ("sans-serif", 26))
         .margin(16)
         .x_label_area_size(60)
         .y_label_area_size(100)
-        .build_cartesian_2d(0..cols, 0..rows)
+        // A segmented 0..n has n + 1 segments (the end included).
+        .build_cartesian_2d(
+            (0..cols.saturating_sub(1)).into_segmented(),
+            (0..rows.saturating_sub(1)).into_segmented(),
+        )
         .map_err(|e| err(&e))?;
+    let label = |values: &[f64], v: &SegmentValue<usize>| match v {
+        SegmentValue::CenterOf(i) => values.get(*i).map_or(String::new(), |x| format!("{x}")),
+        _ => String::new(),
+    };
     let col_values = cols_axis.values.clone();
     let row_values = rows_axis.values.clone();
     chart
@@ -97,40 +106,39 @@ pub fn write_heatmap(
         .y_desc(&rows_axis.name)
         .x_labels(cols.min(20))
         .y_labels(rows.min(20))
-        .x_label_formatter(&|i| col_values.get(*i).map_or(String::new(), |v| format!("{v}")))
-        .y_label_formatter(&|i| row_values.get(*i).map_or(String::new(), |v| format!("{v}")))
+        .x_label_formatter(&|v| label(&col_values, v))
+        .y_label_formatter(&|v| label(&row_values, v))
         .label_style(("sans-serif", 16))
         .draw()
         .map_err(|e| err(&e))?;
     let span = (hi - lo).max(f64::MIN_POSITIVE);
+    let cell_indices = || (0..rows).flat_map(|r| (0..cols).map(move |c| (r, c)));
     chart
-        .draw_series(
-            (0..rows)
-                .flat_map(|r| (0..cols).map(move |c| (r, c)))
-                .map(|(r, c)| {
-                    let fill = match cells[r * cols + c] {
-                        Some(v) => colour((v - lo) / span).filled(),
-                        None => RGBColor(200, 200, 200).filled(),
-                    };
-                    Rectangle::new([(c, r), (c + 1, r + 1)], fill)
-                }),
-        )
+        .draw_series(cell_indices().map(|(r, c)| {
+            let fill = match cells[r * cols + c] {
+                Some(v) => colour((v - lo) / span).filled(),
+                None => RGBColor(200, 200, 200).filled(),
+            };
+            Rectangle::new(
+                [
+                    (SegmentValue::Exact(c), SegmentValue::Exact(r)),
+                    (SegmentValue::Exact(c + 1), SegmentValue::Exact(r + 1)),
+                ],
+                fill,
+            )
+        }))
         .map_err(|e| err(&e))?;
     if rows * cols <= 400 {
         chart
-            .draw_series(
-                (0..rows)
-                    .flat_map(|r| (0..cols).map(move |c| (r, c)))
-                    .map(|(r, c)| {
-                        let text =
-                            cells[r * cols + c].map_or("failed".to_string(), |v| format!("{v:.4}"));
-                        Text::new(
-                            text,
-                            (c, r + 1),
-                            ("sans-serif", 14).into_font().color(&WHITE),
-                        )
-                    }),
-            )
+            .draw_series(cell_indices().map(|(r, c)| {
+                let text = cells[r * cols + c].map_or("failed".to_string(), |v| format!("{v:.4}"));
+                let style = ("sans-serif", 16).into_font().color(&WHITE);
+                Text::new(
+                    text,
+                    (SegmentValue::CenterOf(c), SegmentValue::CenterOf(r)),
+                    style,
+                )
+            }))
             .map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
