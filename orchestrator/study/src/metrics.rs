@@ -222,6 +222,7 @@ pub fn comparison_json(
 }
 
 #[cfg(test)]
+#[allow(clippy::items_after_test_module)]
 mod tests {
     use super::*;
 

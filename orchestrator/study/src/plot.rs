@@ -17,7 +17,7 @@ use crate::layout::{AxisLayout, Panel};
 /// A column of the results by name (`time`, `plant.x[1]`, ...).
 pub type Columns<'a> = dyn Fn(&str) -> Option<&'a [f64]> + 'a;
 
-fn register_embedded_font() -> Result<(), String> {
+pub(crate) fn register_embedded_font() -> Result<(), String> {
     static REGISTER: Once = Once::new();
     let mut result = Ok(());
     REGISTER.call_once(|| {
