@@ -3,7 +3,7 @@
 //! each with its own sliding law and identifier; the coupling between them is treated as an
 //! uncertainty (paper section 2).
 //!
-//! Parameter names in messages are the FMU's variable names (design note section 7), which are
+//! Parameter names in messages are the FMU's variable names (docs/model.md section 7), which are
 //! the contract for every user of this controller.
 
 use nalgebra::{SMatrix, SVector};
@@ -48,7 +48,7 @@ pub struct ControllerConfig {
 }
 
 impl Default for ControllerConfig {
-    /// The paper preset: Section 5 and Table 1 of the paper, design note sections 4-5.
+    /// The paper preset: Section 5 and Table 1 of the paper, docs/model.md sections 4-5.
     fn default() -> Self {
         let switching = SwitchingParameters {
             law: SwitchingLaw::TakagiSugeno,
@@ -128,7 +128,7 @@ pub struct ControllerState {
     pub hs: SubsystemState<4>,
     /// Azimuth: `z_v`, `Xhat_v`, `Ahat_v` (5 + 5 + 25).
     pub vs: SubsystemState<5>,
-    /// True until the first step: that step sets `Xhat(0)` to the measured X (design note
+    /// True until the first step: that step sets `Xhat(0)` to the measured X (docs/model.md
     /// section 4) before integrating.
     pub awaiting_first_measurement: bool,
 }
@@ -227,7 +227,7 @@ impl ControllerConfig {
         }
     }
 
-    /// One controller step of length `h` (design note section 6): computes the outputs `u_k`
+    /// One controller step of length `h` (docs/model.md section 6): computes the outputs `u_k`
     /// for `inputs` and `state`, then advances `state` by forward Euler with the inputs and
     /// `u_k` (the limited outputs) held. Returns the `u_k` it used.
     pub fn advance(

@@ -1,7 +1,7 @@
 //! The `FISC` FMU: the decentralized controller behind the export layer's [`Model`] trait, with
-//! the variables of design note section 7.
+//! the variables of docs/model.md section 7.
 //!
-//! Time stepping (design note section 6): the outputs at `t_k` are a pure function of the inputs
+//! Time stepping (docs/model.md section 6): the outputs at `t_k` are a pure function of the inputs
 //! at `t_k` and the internal state `c_k = (z, Xhat, Ahat)` (direct feedthrough, declared in
 //! ModelStructure); `doStep(t_k, h)` advances `c` by one forward-Euler step with the inputs and
 //! the outputs `u_k` held. Any positive step size works, and it may change from step to step.
@@ -267,6 +267,16 @@ impl Model for FiscFmu {
         self.compute_outputs();
         Ok(())
     }
+
+    /// The internal states (z, Xhat, Ahat of both subsystems) must be finite, as every step
+    /// leaves them (`do_step` refuses a step that would not).
+    fn validate_internal_state(&self) -> Result<(), String> {
+        if self.controller.state.is_finite() {
+            Ok(())
+        } else {
+            Err("the FISC's internal state (z, Xhat, Ahat) must be finite".to_string())
+        }
+    }
 }
 
 /// The variables `save` and `load` cover: every one with a setter (parameters and inputs).
@@ -450,12 +460,12 @@ static VARIABLES: &[Variable<FiscFmu>] = &[
     // Inputs: the measured plant state and the references.
     real!(input "x[1]", 1, Some("rad"), "Measured elevation angle psi (x1)", inputs.x[0]),
     real!(input "x[2]", 2, Some("rad/s"), "Measured elevation rate dpsi/dt (x2)", inputs.x[1]),
-    real!(input "x[3]", 3, Some("MU"), "Main-motor state x3 (first lag of u1)", inputs.x[2]),
-    real!(input "x[4]", 4, Some("MU"), "Main-motor state x4 (second lag of u1)", inputs.x[3]),
+    real!(input "x[3]", 3, Some("MU"), "Main-motor state x3 (second lag of u1: follows x4)", inputs.x[2]),
+    real!(input "x[4]", 4, Some("MU"), "Main-motor state x4 (first lag of u1)", inputs.x[3]),
     real!(input "x[5]", 5, Some("rad"), "Measured azimuth angle phi (x5)", inputs.x[4]),
     real!(input "x[6]", 6, Some("rad/s"), "Measured azimuth rate dphi/dt (x6)", inputs.x[5]),
-    real!(input "x[7]", 7, Some("MU"), "Tail-motor state x7 (first lag of u2)", inputs.x[6]),
-    real!(input "x[8]", 8, Some("MU"), "Tail-motor state x8 (second lag of u2)", inputs.x[7]),
+    real!(input "x[7]", 7, Some("MU"), "Tail-motor state x7 (second lag of u2: follows x8)", inputs.x[6]),
+    real!(input "x[8]", 8, Some("MU"), "Tail-motor state x8 (first lag of u2)", inputs.x[7]),
     real!(input "x[9]", 9, Some("N.m"), "Main-rotor reaction torque on the azimuth axis (x9)",
           inputs.x[8]),
     real!(input "psi_ref", 10, Some("rad"), "Elevation reference", inputs.psi.value),

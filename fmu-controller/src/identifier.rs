@@ -1,4 +1,4 @@
-//! The series-parallel identifier of paper (2.4) and (2.11), design note section 4:
+//! The series-parallel identifier of paper (2.4) and (2.11), docs/model.md section 4:
 //!
 //! ```text
 //! dXhat/dt = A_m Xhat + (Ahat - A_m) X + B u        A_m = -lambda I
@@ -18,7 +18,7 @@ use nalgebra::{SMatrix, SVector};
 pub enum Adaptation {
     /// `Ahat` stays at its initial value (option `adapt = false`).
     Frozen,
-    /// Only the subsystem's physically uncertain entries adapt (the design note's masks).
+    /// Only the subsystem's physically uncertain entries adapt (the masks of docs/model.md section 4).
     Masked,
     /// Every entry adapts (option `adapt_full_matrix`).
     FullMatrix,
@@ -111,7 +111,7 @@ impl<const N: usize> Identifier<N> {
         }
     }
 
-    /// One forward-Euler step of length `h` with `x` and `u` held (design note section 6).
+    /// One forward-Euler step of length `h` with `x` and `u` held (docs/model.md section 6).
     pub fn euler_step(
         &self,
         estimate: &mut IdentifierEstimate<N>,

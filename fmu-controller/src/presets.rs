@@ -1,4 +1,4 @@
-//! Named sets of start values for the FISC FMU (design note section 5).
+//! Named sets of start values for the FISC FMU (docs/model.md section 5).
 //!
 //! - `paper`: the values of the paper's Section 5, which are also the FMU's defaults (listed
 //!   explicitly, so that applying `paper` after another preset restores them).

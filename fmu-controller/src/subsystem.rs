@@ -1,5 +1,5 @@
 //! One decentralized subsystem of dimension `N` (4 for elevation, 5 for azimuth): its FISC law,
-//! its identifier, and the time stepping of design note section 6.
+//! its identifier, and the time stepping of docs/model.md section 6.
 //!
 //! The output at `t_k` is a pure function of the inputs at `t_k` and the subsystem state
 //! `c_k = (z, Xhat, Ahat)` ([`Subsystem::control`]); a step advances `c` by one forward-Euler step

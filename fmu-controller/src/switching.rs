@@ -1,4 +1,4 @@
-//! The switching law `u_fs(sigma)` of the FISC (paper (3.11)-(3.12), Table 1; design note
+//! The switching law `u_fs(sigma)` of the FISC (paper (3.11)-(3.12), Table 1; docs/model.md
 //! section 5).
 //!
 //! Three laws share one signature, `u_fs = f(sigma; W, Phi)`:

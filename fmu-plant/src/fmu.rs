@@ -405,7 +405,7 @@ const fn unit(name: &'static str, base: [i32; 8]) -> UnitDeclaration {
 /// The HTML fragment placed in the FMU's `documentation/index.html`.
 const DOCUMENTATION_HTML: &str = r#"<h2>CE150 two-DOF laboratory helicopter</h2>
 <p>The Humusoft CE150 helicopter model of Morbidi (2006/2007), equations (4.1) of the FISC paper
-with the corrections of the project's design note. Two rotors driven by DC motors turn the body
+with the corrections of docs/model.md. Two rotors driven by DC motors turn the body
 about two perpendicular axes.</p>
 <h3>Axes</h3>
 <ul>
@@ -609,5 +609,18 @@ impl Model for Ce150Fmu {
         restored.time = input.f64()?;
         *self = restored;
         Ok(())
+    }
+
+    /// The one value a restored state holds beyond the variables (which the export layer checks
+    /// by their setters' rules): the model's time, which must be finite.
+    fn validate_internal_state(&self) -> Result<(), String> {
+        if self.time.is_finite() {
+            Ok(())
+        } else {
+            Err(format!(
+                "the CE150's time must be finite, got {}",
+                self.time
+            ))
+        }
     }
 }

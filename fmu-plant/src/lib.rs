@@ -9,7 +9,7 @@
 //!   documentation). The `fmi2*` C exports live in the separate `ce150-fmu` cdylib crate, so this
 //!   library links into other binaries without symbol clashes.
 //!
-//! Axes (design note section 1): `x1 = psi` is the elevation (pitch) angle, `x5 = phi` the azimuth.
+//! Axes (docs/model.md section 1): `x1 = psi` is the elevation (pitch) angle, `x5 = phi` the azimuth.
 
 pub mod fmu;
 pub mod model;

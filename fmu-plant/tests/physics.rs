@@ -1,5 +1,5 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-//! The CE150 physics (`fmu_plant::model`) against properties derived by hand from the design note:
+//! The CE150 physics (`fmu_plant::model`) against properties derived by hand from docs/model.md:
 //! the linearisation at the origin, the nonlinear partial derivatives, the steady states, the
 //! order of RK4, actuator clipping and the sub-step count.
 
@@ -119,7 +119,7 @@ fn jacobian_at_origin_matches_the_corrected_linear_model() {
         b[8][0]
     );
 
-    // The numbers printed in the design note, to their printed precision (half a unit of the
+    // The numbers printed in docs/model.md, to their printed precision (half a unit of the
     // last printed digit).
     let printed = [
         ("a_h21", a[1][0], -8.764, 5e-4),
@@ -134,7 +134,7 @@ fn jacobian_at_origin_matches_the_corrected_linear_model() {
         println!("{name}: finite differences {got:.6}, printed {want}");
         assert!(
             (got - want).abs() <= half_digit,
-            "{name}: finite differences give {got}, the design note prints {want}"
+            "{name}: finite differences give {got}, docs/model.md prints {want}"
         );
     }
 }
@@ -271,7 +271,7 @@ fn steady_state_at_constant_main_rotor_command() {
 }
 
 /// Above u1 of about 0.589 the main rotor beats gravity everywhere: no equilibrium, psi goes over
-/// the top (the reachable range of design note section 2).
+/// the top (the reachable range of docs/model.md section 2).
 #[test]
 fn no_equilibrium_above_the_largest_holding_command() {
     let p = Ce150Parameters::default();

@@ -160,8 +160,11 @@ impl ModelDescription {
     /// - **Aliases.** Variables with the same value reference and base type are an alias set
     ///   (FMI 2.0 section 2.2.7). A set is accepted when its members have the same type element
     ///   (and the same declared type for Enumerations), the same variability, at most one of them
-    ///   is settable (causality input or parameter), and at most one has a start value unless
-    ///   they are constants. Anything else is [`Rule::DuplicateValueReference`].
+    ///   is settable (causality input or parameter), it does not hold both an input and an output,
+    ///   and at most one has a start value unless they are constants. Anything else is
+    ///   [`Rule::DuplicateValueReference`]. (An input is set by the importer, an output is
+    ///   computed by the FMU from its inputs and states, section 2.2.7: one value cannot be both,
+    ///   and an importer that connected such an output would read back what it set.)
     /// - **Units.** Every unit used (by a Real variable, directly or through its declared type,
     ///   and by Real types) must be defined in `<UnitDefinitions>`, even when that list is empty.
     /// - **Dependencies.** In `<Outputs>` and `<Derivatives>` an unknown may depend on inputs,
@@ -175,10 +178,7 @@ impl ModelDescription {
     /// - **Ranges.** min <= max and min <= start <= max, where a variable's own min/max win over
     ///   those of its declared type; an enumeration's start must be one of its items' values.
     pub fn check(&self) -> Vec<Problem> {
-        let mut checker = Checker {
-            model: self,
-            problems: Vec::new(),
-        };
+        let mut checker = Checker::new(self);
         checker.header();
         checker.units();
         checker.types();
@@ -195,6 +195,67 @@ impl ModelDescription {
 struct Checker<'a> {
     model: &'a ModelDescription,
     problems: Vec<Problem>,
+    /// Lookups by name, built once: searching the lists for every variable would make checking
+    /// take time in proportion to variables x types (or units, display units, items). Each keeps
+    /// the first definition of a name, as [`ModelDescription::simple_type`] and
+    /// [`ModelDescription::unit`] find it.
+    types: HashMap<&'a str, &'a SimpleType>,
+    units: HashMap<&'a str, &'a Unit>,
+    /// The names of each unit's display units.
+    display_units: HashMap<&'a str, HashSet<&'a str>>,
+    /// The item values of each enumeration type.
+    enumeration_values: HashMap<&'a str, HashSet<i32>>,
+}
+
+impl<'a> Checker<'a> {
+    fn new(model: &'a ModelDescription) -> Self {
+        let mut types = HashMap::new();
+        for simple_type in &model.type_definitions {
+            types
+                .entry(simple_type.name.as_str())
+                .or_insert(simple_type);
+        }
+        let mut units = HashMap::new();
+        for unit in &model.unit_definitions {
+            units.entry(unit.name.as_str()).or_insert(unit);
+        }
+        let display_units = units
+            .iter()
+            .map(|(&name, unit)| {
+                let names = unit
+                    .display_units
+                    .iter()
+                    .map(|display| display.name.as_str())
+                    .collect();
+                (name, names)
+            })
+            .collect();
+        let enumeration_values = types
+            .iter()
+            .filter_map(|(&name, simple_type)| match &simple_type.kind {
+                SimpleTypeKind::Enumeration { items, .. } => {
+                    Some((name, items.iter().map(|item| item.value).collect()))
+                }
+                _ => None,
+            })
+            .collect();
+        Checker {
+            model,
+            problems: Vec::new(),
+            types,
+            units,
+            display_units,
+            enumeration_values,
+        }
+    }
+
+    fn simple_type(&self, name: &str) -> Option<&'a SimpleType> {
+        self.types.get(name).copied()
+    }
+
+    fn unit(&self, name: &str) -> Option<&'a Unit> {
+        self.units.get(name).copied()
+    }
 }
 
 fn variable_location(position: usize, variable: &ScalarVariable) -> String {
@@ -395,7 +456,7 @@ impl Checker<'_> {
     /// must be one of the unit's.
     fn unit_use(&mut self, location: &str, unit: Option<&str>, display_unit: Option<&str>) {
         if let Some(unit) = unit
-            && self.model.unit(unit).is_none()
+            && self.unit(unit).is_none()
         {
             self.report(
                 Rule::UndefinedUnit,
@@ -704,7 +765,7 @@ impl Checker<'_> {
         let Some(name) = variable.kind.declared_type() else {
             return;
         };
-        let Some(simple_type) = self.model.simple_type(name) else {
+        let Some(simple_type) = self.simple_type(name) else {
             self.report(
                 Rule::DeclaredType,
                 here,
@@ -732,7 +793,7 @@ impl Checker<'_> {
         let declared = variable
             .kind
             .declared_type()
-            .and_then(|name| model.simple_type(name))
+            .and_then(|name| self.simple_type(name))
             .map(|simple_type| &simple_type.kind);
         match &variable.kind {
             VariableKind::Real {
@@ -762,7 +823,7 @@ impl Checker<'_> {
                 // The type's own unit and display unit are checked with the type; here what the
                 // variable adds or overrides.
                 if let Some(unit) = unit
-                    && model.unit(unit).is_none()
+                    && self.unit(unit).is_none()
                 {
                     self.report(
                         Rule::UndefinedUnit,
@@ -817,9 +878,9 @@ impl Checker<'_> {
             } => {
                 let as_real = |value: Option<i32>| value.map(f64::from);
                 self.range(here, as_real(*min), as_real(*max), as_real(*start));
-                if let (Some(start), Some(SimpleTypeKind::Enumeration { items, .. })) =
-                    (start, declared)
-                    && !items.iter().any(|item| item.value == *start)
+                if let (Some(start), Some(type_name)) = (start, variable.kind.declared_type())
+                    && let Some(values) = self.enumeration_values.get(type_name)
+                    && !values.contains(start)
                 {
                     self.report(
                         Rule::Range,
@@ -847,11 +908,8 @@ impl Checker<'_> {
                 format!("displayUnit \"{display_unit}\" is given without a unit"),
             ),
             Some(unit) => {
-                if let Some(defined) = self.model.unit(unit)
-                    && !defined
-                        .display_units
-                        .iter()
-                        .any(|display| display.name == display_unit)
+                if let Some(defined) = self.display_units.get(unit)
+                    && !defined.contains(display_unit)
                 {
                     self.report(
                         Rule::UndefinedDisplayUnit,
@@ -914,6 +972,8 @@ impl Checker<'_> {
             };
             let mut settable_seen = settable(first).then_some(first_position);
             let mut start_seen = first.has_start().then_some(first_position);
+            let mut input_seen = (first.causality == Causality::Input).then_some(first_position);
+            let mut output_seen = (first.causality == Causality::Output).then_some(first_position);
             for &position in &members[1..] {
                 let variable = &variables[position];
                 let here = variable_location(position, variable);
@@ -927,6 +987,11 @@ impl Checker<'_> {
                 let same_kind = variable.kind.element_name() == first.kind.element_name()
                     && (!matches!(variable.kind, VariableKind::Enumeration { .. })
                         || variable.kind.declared_type() == first.kind.declared_type());
+                let other_end = match variable.causality {
+                    Causality::Input => output_seen,
+                    Causality::Output => input_seen,
+                    _ => None,
+                };
                 let other_settable = settable_seen.filter(|_| settable(variable));
                 let other_start = start_seen.filter(|_| {
                     variable.has_start() && variable.variability != Variability::Constant
@@ -941,6 +1006,11 @@ impl Checker<'_> {
                     Some(format!(
                         "{with}but a different variability ({} vs {})",
                         variable.variability, first.variability
+                    ))
+                } else if let Some(other) = other_end {
+                    Some(format!(
+                        "{with}and it is an {} while \"{}\" is an {} (an input is set by the importer, an output computed by the FMU: they cannot share one value)",
+                        variable.causality, variables[other].name, variables[other].causality
                     ))
                 } else if let Some(other) = other_settable {
                     Some(format!(
@@ -960,6 +1030,11 @@ impl Checker<'_> {
                     None => {
                         if settable(variable) {
                             settable_seen = Some(position);
+                        }
+                        match variable.causality {
+                            Causality::Input => input_seen = input_seen.or(Some(position)),
+                            Causality::Output => output_seen = output_seen.or(Some(position)),
+                            _ => {}
                         }
                         if variable.has_start() {
                             start_seen = start_seen.or(Some(position));

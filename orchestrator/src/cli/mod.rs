@@ -5,7 +5,8 @@
 //! - `scenario NAME`: a built-in CE150 experiment flown by one controller (the FISC by default);
 //! - `compare NAME`: the same experiment flown by several controllers, overlaid;
 //! - `report`: the whole study as one self-contained HTML page;
-//! - `info FMU`: what `fmpy info` shows.
+//! - `info FMU`: what `fmpy info` shows;
+//! - `sweep SPEC.toml`: a parameter grid / Monte Carlo study of one scenario on every core.
 //!
 //! `main.rs` parses and calls [`execute`]; every failure comes back as one [`CliError`] line.
 
@@ -18,6 +19,7 @@ mod report_command;
 mod run;
 mod scenario;
 mod simulate;
+mod sweep;
 mod system_run;
 
 use std::path::PathBuf;
@@ -91,6 +93,8 @@ pub enum Command {
         /// The .fmu file.
         fmu: PathBuf,
     },
+    /// Run a parameter grid and/or Monte Carlo study of one scenario on every core.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Options shared by every command that runs something.
@@ -102,6 +106,16 @@ pub struct RunOutputs {
     /// Print every FMI call (in fmusim's format) to stderr.
     #[arg(long)]
     pub log_fmi_calls: bool,
+    /// The recorded columns (FMPy's `output=`): names or glob patterns, e.g. `'x[*]' u1`. `*`
+    /// is any run of characters, `?` one character, `\` makes the next one literal; `[` and `]`
+    /// are literal (`x[1]` is the variable x[1]). `'*'`: everything (the default of simulate
+    /// and run; scenario and compare default to the columns their figure and metrics read).
+    #[arg(long, num_args = 1.., value_name = "NAME|PATTERN")]
+    pub output_variables: Vec<String>,
+    /// The relative tolerance given to every FMU's fmi2SetupExperiment (toleranceDefined =
+    /// true). Default: each FMU's DefaultExperiment tolerance, else none (as FMPy).
+    #[arg(long)]
+    pub relative_tolerance: Option<f64>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -265,6 +279,7 @@ pub fn execute(cli: Cli) -> CliResult<Outcome> {
         Command::Compare(args) => compare::compare(&args, quiet),
         Command::Report(args) => report_command::report(&args, quiet),
         Command::Info { fmu } => done(info::info(&fmu)),
+        Command::Sweep(args) => done(sweep::sweep(&args, quiet)),
     }
 }
 

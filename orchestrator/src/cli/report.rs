@@ -6,7 +6,9 @@ use ce150_study::layout::StudyLayout;
 use ce150_study::metrics::{self, AxisMetrics};
 use ce150_study::plot;
 use ce150_study::run::StudyRun;
-use cosim_master::{Results, SystemRun};
+use std::io::BufWriter;
+
+use cosim_master::SystemRun;
 
 use super::{CliError, CliResult, SystemArgs};
 
@@ -18,23 +20,28 @@ pub fn ensure_parent(path: &Path) -> CliResult {
     Ok(())
 }
 
-/// `--output-file`.
-pub fn write_results(results: &Results, args: &SystemArgs) -> CliResult {
-    if let Some(path) = &args.outputs.output_file {
-        ensure_parent(path)?;
-        results.write_csv(path)?;
+/// The `--output-file` stream: a buffered file, created (with its folder) before the run.
+pub fn output_stream(args: &SystemArgs) -> CliResult<Option<BufWriter<std::fs::File>>> {
+    match &args.outputs.output_file {
+        Some(path) => {
+            ensure_parent(path)?;
+            let file = std::fs::File::create(path)
+                .map_err(|e| CliError(format!("{}: {e}", path.display())))?;
+            Ok(Some(BufWriter::with_capacity(1 << 16, file)))
+        }
+        None => Ok(None),
     }
-    Ok(())
 }
 
 /// The line under the metrics table.
 pub fn print_timing(run: &SystemRun) {
     super::print(&format!(
-        "simulated {} s in {:.1} ms ({} communication steps of {} s)\n",
+        "simulated {} s in {:.1} ms ({} communication steps of {} s; {})\n",
         run.settings.stop_time - run.settings.start_time,
         run.elapsed.as_secs_f64() * 1e3,
-        run.results.len().saturating_sub(1),
-        run.settings.step_size
+        run.rows.saturating_sub(1),
+        run.settings.step_size,
+        super::system_run::tolerance_text(run)
     ));
 }
 
@@ -47,31 +54,35 @@ pub fn title(settings: &[(&str, String)]) -> String {
         .join(", ")
 }
 
-/// What the study knows about a run besides its results.
+/// One finished run of a system with the study annotation, and what the study knows about
+/// it besides its results.
 #[derive(Clone, Copy)]
 pub struct StudyData<'a> {
+    pub run: &'a SystemRun,
     pub layout: &'a StudyLayout,
     pub axes: &'a [AxisMetrics],
     /// The start values of the variables the layout names (the control limits).
     pub start_values: &'a [(String, f64)],
+    /// The scenario's name (`custom` for a plain `run`).
+    pub scenario: &'a str,
 }
 
-/// `--plot` and `--metrics` of one run of a system with the study annotation, and the metrics
-/// table on stdout unless quiet (or, with `print_table` false, never).
+/// `--plot` and `--metrics` of `study`, and the metrics table on stdout unless quiet (or, with
+/// `print_table` false, never).
 pub fn write_study(
-    run: &SystemRun,
-    study: StudyData<'_>,
-    scenario_name: &str,
+    study: &StudyData<'_>,
     args: &SystemArgs,
     quiet: bool,
     print_table: bool,
     settings: &[(&str, String)],
 ) -> CliResult {
     let StudyData {
+        run,
         layout,
         axes,
         start_values,
-    } = study;
+        scenario: scenario_name,
+    } = *study;
     if let Some(path) = &args.plot {
         ensure_parent(path)?;
         plot::write_figure(
@@ -99,6 +110,7 @@ pub fn write_study(
             .cloned()
             .collect();
         all.push(("step_size", run.settings.step_size.to_string()));
+        all.push(("relative_tolerance", super::system_run::tolerance_text(run)));
         all.push((
             "wall_time_ms",
             format!("{:.3}", run.elapsed.as_secs_f64() * 1e3),
@@ -116,21 +128,15 @@ pub fn write_study_run(
     quiet: bool,
     settings: &[(&str, String)],
 ) -> CliResult {
-    write_results(&study.run.results, args)?;
-    write_study(
-        &study.run,
-        StudyData {
-            layout: &study.layout,
-            axes: &study.metrics,
-            start_values: &study.start_values,
-        },
-        settings
+    let data = StudyData {
+        run: &study.run,
+        layout: &study.layout,
+        axes: &study.metrics,
+        start_values: &study.start_values,
+        scenario: settings
             .iter()
             .find(|(k, _)| *k == "scenario")
             .map_or("custom", |(_, v)| v.as_str()),
-        args,
-        quiet,
-        true,
-        settings,
-    )
+    };
+    write_study(&data, args, quiet, true, settings)
 }

@@ -241,9 +241,13 @@ impl StudyLayout {
         Ok(layout)
     }
 
-    /// The result columns the figure and the metrics read (a recording may keep only these).
+    /// The result columns the metrics and the figure read: each axis's output, reference and
+    /// control, then every panel's series (and the column it is drawn minus), each once, in that
+    /// order. A study run records (and keeps in memory) these, and by default writes only these
+    /// to its CSV. `time` is not among them: every recording has it first. A limit series is
+    /// not either: it is a parameter, read as a start value ([`StudyLayout::start_values`]).
     pub fn columns(&self) -> Vec<String> {
-        let mut names = vec!["time".to_string()];
+        let mut names: Vec<String> = Vec::new();
         let mut add = |name: &str| {
             if !names.iter().any(|n| n == name) {
                 names.push(name.to_string());
@@ -336,8 +340,8 @@ mod tests {
     fn the_fisc_system_lists_what_its_figure_and_metrics_need() {
         let layout = load(&system_file("ce150-fisc.ssd")).unwrap();
         let columns = layout.columns();
+        assert!(!columns.iter().any(|c| c == "time"), "{columns:?}");
         for name in [
-            "time",
             "plant.x[1]",
             "plant.x[5]",
             "controller.psi_ref",

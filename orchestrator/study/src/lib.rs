@@ -17,6 +17,7 @@ pub mod plot;
 pub mod report;
 pub mod run;
 pub mod scenarios;
+pub mod sweep;
 
 /// Why a study run could not be made: one message for the user.
 #[derive(Debug)]

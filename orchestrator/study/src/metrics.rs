@@ -461,10 +461,8 @@ pub fn comparison_table(runs: &[(&str, &[AxisMetrics])]) -> String {
         .unwrap_or(0)
         .max("controller".len());
     let mut out = String::new();
-    for (i, line) in table(&[]).lines().enumerate() {
-        if i == 0 {
-            let _ = writeln!(out, "{:<width$} {line}", "controller");
-        }
+    if let Some(header) = table(&[]).lines().next() {
+        let _ = writeln!(out, "{:<width$} {header}", "controller");
     }
     for (label, axes) in runs {
         for line in table(axes).lines().skip(1) {

@@ -54,7 +54,7 @@ pub const WIDTH: u32 = 1600;
 const ROW_HEIGHT: u32 = 330;
 const TITLE_HEIGHT: u32 = 44;
 
-fn register_embedded_font() -> Result<(), String> {
+pub(crate) fn register_embedded_font() -> Result<(), String> {
     static REGISTER: Once = Once::new();
     let mut result = Ok(());
     REGISTER.call_once(|| {

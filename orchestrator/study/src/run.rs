@@ -2,12 +2,14 @@
 //! annotation), with a preset, a variant and any extra start values; and its metrics.
 
 use std::fmt;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use cosim_master::session::{self, OpenSystem, RunObserver, SystemRun};
-use cosim_master::{Algorithm, Signal, Signals};
-use ssp_system::{Location, ParameterValue, read_ssv};
+use cosim_master::session::{self, OpenSystem, RunObserver, RunOptions, SystemRun};
+use cosim_master::{Algorithm, Recording, Retain, Signal, Signals};
+use fmi_import::Fmu;
+use ssp_system::{Location, ParameterValue, ResolvedSystem, read_ssv};
 
 use crate::StudyError;
 use crate::layout::StudyLayout;
@@ -85,6 +87,15 @@ pub struct StudyRequest {
     pub step_size: Option<f64>,
     pub algorithm: Algorithm,
     pub log_fmi_calls: bool,
+    /// `--relative-tolerance`: for every component (else each FMU's DefaultExperiment's).
+    pub relative_tolerance: Option<f64>,
+    /// `--output-variables`: names and patterns of the recorded columns; empty: the columns the
+    /// figure and the metrics read ([`StudyLayout::columns`]); `*`: everything a run records by
+    /// default.
+    pub output_variables: Vec<String>,
+    /// Keep every recorded column in memory, with those the study reads added to the recording
+    /// (what `compare` writes its CSV from), instead of keeping only those the study reads.
+    pub keep_recorded: bool,
 }
 
 impl StudyRequest {
@@ -103,6 +114,9 @@ impl StudyRequest {
             step_size: None,
             algorithm: Algorithm::GaussSeidel,
             log_fmi_calls: false,
+            relative_tolerance: None,
+            output_variables: Vec::new(),
+            keep_recorded: false,
         }
     }
 
@@ -197,7 +211,7 @@ pub fn describe_controller(
 }
 
 impl StudyRun {
-    /// How the run is named in tables, legends and column prefixes: `FISC takagi-sugeno`.
+    /// The start value of `name` among [`StudyRun::start_values`].
     pub fn start_value(&self, name: &str) -> Option<f64> {
         self.start_values
             .iter()
@@ -205,6 +219,7 @@ impl StudyRun {
             .map(|(_, v)| *v)
     }
 
+    /// How the run is named in tables, legends and column prefixes: `FISC takagi-sugeno`.
     pub fn label(&self) -> String {
         match &self.variant {
             Some(variant) => format!("{} {variant}", self.layout.label),
@@ -262,9 +277,15 @@ pub fn apply_preset(open: &mut OpenSystem, component: usize, name: &str) -> Resu
 /// system's, a preset's, a variant's, a start value), else its start in the model description.
 /// `None` for a variable that is not a Real or has no start value.
 pub fn start_value(open: &OpenSystem, name: &str) -> Option<f64> {
+    start_value_in(&open.system, &open.fmus, name)
+}
+
+/// [`start_value`] in `system` (e.g. a sweep run's copy of `open.system` with its values bound),
+/// whose components run `fmus`.
+pub fn start_value_in(system: &ResolvedSystem, fmus: &[Fmu], name: &str) -> Option<f64> {
     let (component, variable) = name.split_once('.')?;
-    let index = open.system.component_index(component)?;
-    let bound = open.system.components[index]
+    let index = system.component_index(component)?;
+    let bound = system.components[index]
         .parameters
         .iter()
         .rev()
@@ -275,7 +296,7 @@ pub fn start_value(open: &OpenSystem, name: &str) -> Option<f64> {
             _ => None,
         };
     }
-    let md = open.fmus.get(index)?.model_description();
+    let md = fmus.get(index)?.model_description();
     match md.model_variables.iter().find(|v| v.name == variable)?.kind {
         model_description::VariableKind::Real { start, .. } => start,
         _ => None,
@@ -284,10 +305,19 @@ pub fn start_value(open: &OpenSystem, name: &str) -> Option<f64> {
 
 /// The start values of the variables `layout` names (the control limits), if known.
 pub fn layout_start_values(open: &OpenSystem, layout: &StudyLayout) -> Vec<(String, f64)> {
+    layout_start_values_in(&open.system, &open.fmus, layout)
+}
+
+/// [`layout_start_values`] in `system`, whose components run `fmus`.
+pub fn layout_start_values_in(
+    system: &ResolvedSystem,
+    fmus: &[Fmu],
+    layout: &StudyLayout,
+) -> Vec<(String, f64)> {
     layout
         .start_values()
         .into_iter()
-        .filter_map(|name| start_value(open, &name).map(|v| (name, v)))
+        .filter_map(|name| start_value_in(system, fmus, &name).map(|v| (name, v)))
         .collect()
 }
 
@@ -395,6 +425,16 @@ pub fn scenario_signals(
 
 /// Runs one request.
 pub fn run(request: &StudyRequest, observer: &mut dyn RunObserver) -> Result<StudyRun, StudyError> {
+    run_streaming(request, None, observer)
+}
+
+/// [`run`], streaming the recorded columns as CSV to `stream` while the run goes (the output
+/// file), and keeping in memory only the columns the metrics and the figure read.
+pub fn run_streaming(
+    request: &StudyRequest,
+    stream: Option<&mut dyn Write>,
+    observer: &mut dyn RunObserver,
+) -> Result<StudyRun, StudyError> {
     let (open, layout, system_file, variant) = prepare(request)?;
     let signals = scenario_signals(&open, request.scenario, request.input_file.as_deref())?;
     let mut settings = open.settings(
@@ -403,9 +443,33 @@ pub fn run(request: &StudyRequest, observer: &mut dyn RunObserver) -> Result<Stu
         Some(request.scenario.stop_time),
     )?;
     settings.algorithm = request.algorithm;
+    settings.tolerance = request.relative_tolerance;
+    let needed = layout.columns();
+    let mut patterns = if request.output_variables.is_empty() {
+        needed.clone()
+    } else {
+        request.output_variables.clone()
+    };
+    if request.keep_recorded {
+        // The study's columns are plain names: escape nothing, they hold no `*` or `?`.
+        patterns.extend(needed.iter().cloned());
+        settings.retain = Retain::All;
+    } else {
+        settings.retain = Retain::Columns(needed);
+    }
+    settings.recording = if patterns == ["*"] {
+        Recording::Default
+    } else {
+        Recording::Patterns(patterns)
+    };
+    let options = RunOptions {
+        log_fmi_calls: request.log_fmi_calls,
+        stream,
+        ..RunOptions::default()
+    };
     let start_values = layout_start_values(&open, &layout);
     let fmus = fmu_infos(&open);
-    let run = open.run(signals, settings, request.log_fmi_calls, observer)?;
+    let run = open.run_with(signals, settings, options, observer)?;
     let metrics = axis_metrics(&run.results, &layout, Some(request.scenario), &start_values)?;
     Ok(StudyRun {
         run,
@@ -418,7 +482,6 @@ pub fn run(request: &StudyRequest, observer: &mut dyn RunObserver) -> Result<Stu
     })
 }
 
-/// A location for messages about a value given on the command line.
 pub fn option_location(option: &str) -> Location {
     Location::file(Path::new(option))
 }
