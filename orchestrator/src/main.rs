@@ -8,6 +8,11 @@ use orchestrator::cli::{self, Cli};
 fn main() -> ExitCode {
     let cli = Cli::parse();
     cli::logger::install(cli.verbose, cli.quiet);
+    // Killed by SIGINT, SIGTERM or SIGHUP, the extraction directories of the FMUs and systems are
+    // removed before exiting (128 + the signal). Without the handler the run would still work.
+    if let Err(error) = fmi_import::archive::remove_extractions_on_signals() {
+        eprintln!("orchestrator: warning: no cleanup on signals: {error}");
+    }
     match cli::execute(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(cli::CliError(message)) => {

@@ -37,7 +37,7 @@ pub enum ImportError {
         /// The entry's name as stored in the archive.
         entry: String,
         /// Why it is refused.
-        reason: &'static str,
+        reason: String,
     },
     /// `modelDescription.xml` is absent from the archive's root.
     MissingModelDescription {
@@ -55,6 +55,14 @@ pub enum ImportError {
         path: PathBuf,
         /// The reader's error (names the line and the element).
         source: model_description::ReadError,
+    },
+    /// The model description breaks rules of FMI 2.0 (`ModelDescription::check`): the FMU is not
+    /// run unless the check is switched off (`FmuOptions`).
+    InvalidModelDescription {
+        /// The FMU.
+        path: PathBuf,
+        /// Each problem, `location: what is wrong`.
+        problems: Vec<String>,
     },
     /// The FMU implements Model Exchange only.
     NotCoSimulation {
@@ -145,6 +153,15 @@ impl fmt::Display for ImportError {
                 f,
                 "{}: modelDescription.xml is not UTF-8 text",
                 path.display()
+            ),
+            ImportError::InvalidModelDescription { path, problems } => write!(
+                f,
+                "{}: the model description breaks FMI 2.0's rules ({} problem{}: {}); \
+                 --no-check runs it anyway",
+                path.display(),
+                problems.len(),
+                if problems.len() == 1 { "" } else { "s" },
+                problems.join("; ")
             ),
             ImportError::ModelDescription { path, source } => {
                 write!(f, "{}: {source}", path.display())

@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use model_description::{CoSimulation, ModelDescription};
 
+use super::archive::{self, ArchiveError, ExtractionDir};
 use super::error::ImportError;
 use super::library::{Fmi2Functions, LoadedLibrary};
 
@@ -27,7 +28,7 @@ pub const PLATFORM: Option<(&str, &str)> =
 /// dropped) or a directory the caller gave.
 #[derive(Debug)]
 pub(crate) enum UnpackDir {
-    Temporary(tempfile::TempDir),
+    Temporary(ExtractionDir),
     Existing(PathBuf),
 }
 
@@ -70,6 +71,23 @@ impl std::fmt::Debug for Fmu {
     }
 }
 
+/// How an FMU is opened.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FmuOptions {
+    /// Refuse a model description that fails FMI 2.0's semantic rules
+    /// ([`ModelDescription::check`]), with the problems in the error. On by default; off is
+    /// FMPy's `validate=False` (the CLI's `--no-check`).
+    pub check_model_description: bool,
+}
+
+impl Default for FmuOptions {
+    fn default() -> Self {
+        Self {
+            check_model_description: true,
+        }
+    }
+}
+
 impl Fmu {
     /// Opens a `.fmu` archive: extracts it into a private temporary directory (refusing any entry
     /// that would land outside it: an absolute path, a `..` component, a symbolic link), then
@@ -78,21 +96,28 @@ impl Fmu {
     /// The temporary directory is created under the system's temporary directory (`TMPDIR` on
     /// Unix). It must allow executing mapped code: on a `noexec` mount the library cannot be
     /// loaded; point `TMPDIR` elsewhere then.
+    ///
+    /// The model description must pass [`ModelDescription::check`]; see
+    /// [`open_with`](Fmu::open_with) to skip that.
     pub fn open(path: &Path) -> Result<Fmu, ImportError> {
-        let dir = tempfile::Builder::new()
-            .prefix("orchestrator-fmu-")
-            .tempdir()
-            .map_err(|source| ImportError::Io {
-                path: path.to_path_buf(),
-                action: "creating a temporary directory to extract into".to_owned(),
-                source,
-            })?;
-        extract(path, dir.path())?;
-        Fmu::from_unpacked(path, UnpackDir::Temporary(dir))
+        Fmu::open_with(path, FmuOptions::default())
     }
 
-    /// Opens an already-extracted FMU directory in place (nothing is copied or removed).
+    /// [`open`](Fmu::open) with options.
+    pub fn open_with(path: &Path, options: FmuOptions) -> Result<Fmu, ImportError> {
+        let dir = archive::extract_to_temp(path, "orchestrator-fmu-")
+            .map_err(|error| archive_error(path, error))?;
+        Fmu::from_unpacked(path, UnpackDir::Temporary(dir), options)
+    }
+
+    /// Opens an already-extracted FMU directory in place (nothing is copied or removed). The
+    /// model description must pass [`ModelDescription::check`].
     pub fn open_dir(dir: &Path) -> Result<Fmu, ImportError> {
+        Fmu::open_dir_with(dir, FmuOptions::default())
+    }
+
+    /// [`open_dir`](Fmu::open_dir) with options.
+    pub fn open_dir_with(dir: &Path, options: FmuOptions) -> Result<Fmu, ImportError> {
         let absolute = std::path::absolute(dir).map_err(|source| ImportError::Io {
             path: dir.to_path_buf(),
             action: "resolving the directory".to_owned(),
@@ -105,10 +130,14 @@ impl Fmu {
                 source: io::Error::new(io::ErrorKind::NotFound, "not a directory"),
             });
         }
-        Fmu::from_unpacked(dir, UnpackDir::Existing(absolute))
+        Fmu::from_unpacked(dir, UnpackDir::Existing(absolute), options)
     }
 
-    fn from_unpacked(source: &Path, dir: UnpackDir) -> Result<Fmu, ImportError> {
+    fn from_unpacked(
+        source: &Path,
+        dir: UnpackDir,
+        options: FmuOptions,
+    ) -> Result<Fmu, ImportError> {
         let root = dir.path();
         let model_description = read_description(source, root)?;
         let Some(co_simulation) = model_description.co_simulation.clone() else {
@@ -117,6 +146,15 @@ impl Fmu {
                 is_model_exchange: model_description.has_model_exchange,
             });
         };
+        if options.check_model_description {
+            let problems = model_description.check();
+            if !problems.is_empty() {
+                return Err(ImportError::InvalidModelDescription {
+                    path: source.to_path_buf(),
+                    problems: problems.iter().map(ToString::to_string).collect(),
+                });
+            }
+        }
         let identifier = &co_simulation.model_identifier;
         if identifier.is_empty()
             || identifier == "."
@@ -187,35 +225,6 @@ impl Fmu {
     }
 }
 
-/// The path of an archive entry relative to the extraction directory, or why it is refused.
-///
-/// Both `/` and `\` separate components (zip files written on Windows may use either). Empty and
-/// `.` components are skipped; an entry that is only a directory marker yields an empty path.
-fn entry_relative_path(name: &str) -> Result<PathBuf, &'static str> {
-    if name.contains('\0') {
-        return Err("contains a NUL character");
-    }
-    let normalized = name.replace('\\', "/");
-    let bytes = normalized.as_bytes();
-    if normalized.starts_with('/') || (bytes.len() >= 2 && bytes[1] == b':') {
-        return Err("is an absolute path (it would be written outside the extraction directory)");
-    }
-    let mut relative = PathBuf::new();
-    for component in normalized.split('/') {
-        match component {
-            "" | "." => {}
-            ".." => {
-                return Err(
-                    "has a '..' component (it would be written outside the extraction \
-                            directory)",
-                );
-            }
-            normal => relative.push(normal),
-        }
-    }
-    Ok(relative)
-}
-
 /// What `orchestrator info` shows of an FMU without loading its binary (like `fmpy info`): the
 /// model description and the platform folders under `binaries/`.
 #[derive(Debug)]
@@ -228,15 +237,8 @@ pub struct FmuInfo {
 /// a temporary directory that is removed again; nothing is loaded or executed, so an FMU with a
 /// broken or foreign binary can still be inspected.
 pub fn inspect(path: &Path) -> Result<FmuInfo, ImportError> {
-    let dir = tempfile::Builder::new()
-        .prefix("orchestrator-info-")
-        .tempdir()
-        .map_err(|source| ImportError::Io {
-            path: path.to_path_buf(),
-            action: "creating a temporary directory to extract into".to_owned(),
-            source,
-        })?;
-    extract(path, dir.path())?;
+    let dir = archive::extract_to_temp(path, "orchestrator-info-")
+        .map_err(|error| archive_error(path, error))?;
     let model_description = read_description(path, dir.path())?;
     let mut platforms: Vec<String> = fs::read_dir(dir.path().join("binaries"))
         .map(|entries| {
@@ -257,7 +259,7 @@ pub fn inspect(path: &Path) -> Result<FmuInfo, ImportError> {
 /// Reads and parses `root/modelDescription.xml`; `source` names the FMU in errors.
 fn read_description(source: &Path, root: &Path) -> Result<ModelDescription, ImportError> {
     let description_path = root.join("modelDescription.xml");
-    let bytes = match fs::read(&description_path) {
+    let bytes = match archive::read_xml_file(&description_path) {
         Ok(bytes) => bytes,
         Err(error) if error.kind() == io::ErrorKind::NotFound => {
             return Err(ImportError::MissingModelDescription {
@@ -285,94 +287,24 @@ fn read_description(source: &Path, root: &Path) -> Result<ModelDescription, Impo
     Ok(model_description)
 }
 
-/// The most an FMU may unpack to, all entries together (by their declared sizes).
-const MAX_UNPACKED_SIZE: u64 = 4 << 30;
-
-/// File type bits of a Unix mode.
-const S_IFMT: u32 = 0o170_000;
-/// Symbolic link.
-const S_IFLNK: u32 = 0o120_000;
-
-/// Extracts the archive at `archive_path` into the (empty) directory `into`, after checking every
-/// entry: nothing is written when one entry is unsafe.
-fn extract(archive_path: &Path, into: &Path) -> Result<(), ImportError> {
-    let file = fs::File::open(archive_path).map_err(|source| ImportError::Io {
-        path: archive_path.to_path_buf(),
-        action: "opening".to_owned(),
-        source,
-    })?;
-    let not_a_zip = |error: zip::result::ZipError| ImportError::NotAZip {
-        path: archive_path.to_path_buf(),
-        reason: error.to_string(),
-    };
-    let mut archive = zip::ZipArchive::new(io::BufReader::new(file)).map_err(not_a_zip)?;
-
-    let mut entries = Vec::with_capacity(archive.len());
-    let mut unpacked_size: u64 = 0;
-    for index in 0..archive.len() {
-        let entry = archive.by_index_raw(index).map_err(not_a_zip)?;
-        let name = entry.name().to_owned();
-        unpacked_size = unpacked_size.saturating_add(entry.size());
-        if unpacked_size > MAX_UNPACKED_SIZE {
-            return Err(ImportError::UnsafeEntry {
-                path: archive_path.to_path_buf(),
-                entry: name,
-                reason: "makes the archive unpack to more than 4 GiB (a zip bomb?)",
-            });
-        }
-        let unsafe_entry = |reason| ImportError::UnsafeEntry {
-            path: archive_path.to_path_buf(),
-            entry: name.clone(),
-            reason,
-        };
-        if entry
-            .unix_mode()
-            .is_some_and(|mode| mode & S_IFMT == S_IFLNK)
-        {
-            return Err(unsafe_entry(
-                "is a symbolic link (links could point outside the extraction directory)",
-            ));
-        }
-        let relative = entry_relative_path(&name).map_err(unsafe_entry)?;
-        entries.push((index, relative, entry.is_dir()));
-    }
-
-    for (index, relative, is_dir) in entries {
-        if relative.as_os_str().is_empty() {
-            continue;
-        }
-        let target = into.join(&relative);
-        let io_error = |source| ImportError::Io {
-            path: archive_path.to_path_buf(),
-            action: format!("extracting {}", relative.display()),
+/// An archive error as an import error naming the `.fmu`.
+pub(crate) fn archive_error(path: &Path, error: ArchiveError) -> ImportError {
+    match error {
+        ArchiveError::Io { action, source } => ImportError::Io {
+            path: path.to_path_buf(),
+            action,
             source,
-        };
-        if is_dir {
-            fs::create_dir_all(&target).map_err(io_error)?;
-            continue;
-        }
-        if let Some(parent) = target.parent() {
-            fs::create_dir_all(parent).map_err(io_error)?;
-        }
-        let mut entry = archive.by_index(index).map_err(not_a_zip)?;
-        let declared = entry.size();
-        let mut output = fs::File::create(&target).map_err(io_error)?;
-        // Decompression errors (a corrupt entry, a CRC mismatch) surface here as io errors. Never
-        // write more than the entry declares: the size check above relies on the declarations.
-        let written = io::copy(
-            &mut io::Read::take(&mut entry, declared.saturating_add(1)),
-            &mut output,
-        )
-        .map_err(io_error)?;
-        if written > declared {
-            return Err(ImportError::UnsafeEntry {
-                path: archive_path.to_path_buf(),
-                entry: relative.display().to_string(),
-                reason: "holds more data than its header declares",
-            });
-        }
+        },
+        ArchiveError::NotAZip(reason) => ImportError::NotAZip {
+            path: path.to_path_buf(),
+            reason,
+        },
+        ArchiveError::UnsafeEntry { entry, reason } => ImportError::UnsafeEntry {
+            path: path.to_path_buf(),
+            entry,
+            reason,
+        },
     }
-    Ok(())
 }
 
 /// Finds `binaries/<platform>/<model_identifier>.<ext>` under `root`.
@@ -453,26 +385,6 @@ pub(crate) fn file_uri(path: &Path) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn entry_paths_that_escape_are_refused() {
-        assert!(entry_relative_path("../evil.so").is_err());
-        assert!(entry_relative_path("resources/../../evil").is_err());
-        assert!(entry_relative_path("..\\evil").is_err());
-        assert!(entry_relative_path("/etc/passwd").is_err());
-        assert!(entry_relative_path("\\server\\share").is_err());
-        assert!(entry_relative_path("C:/Windows/evil.dll").is_err());
-        assert!(entry_relative_path("a\0b").is_err());
-        assert_eq!(
-            entry_relative_path("binaries\\win64\\M.dll").ok(),
-            Some(PathBuf::from("binaries/win64/M.dll"))
-        );
-        assert_eq!(
-            entry_relative_path("./resources//data.csv").ok(),
-            Some(PathBuf::from("resources/data.csv"))
-        );
-        assert_eq!(entry_relative_path("./").ok(), Some(PathBuf::new()));
-    }
 
     #[cfg(unix)]
     #[test]

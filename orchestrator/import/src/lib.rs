@@ -32,6 +32,7 @@
 //! plant.terminate()?;
 //! # Ok(()) }
 //! ```
+pub mod archive;
 mod callbacks;
 mod error;
 mod fmu;
@@ -40,7 +41,7 @@ mod library;
 mod trace;
 
 pub use error::{FmiError, FmiErrorKind, ImportError};
-pub use fmu::{Fmu, FmuInfo, PLATFORM, inspect};
+pub use fmu::{Fmu, FmuInfo, FmuOptions, PLATFORM, inspect};
 pub use instance::{FmuState, Instance, InstantiateOptions};
 pub use library::{Fmi2Functions, preload_global_library};
 pub use trace::{CallTrace, CallTraceSink, CallTraceStyle};

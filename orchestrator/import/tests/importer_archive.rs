@@ -15,7 +15,7 @@ const CO_SIMULATION_XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
   <ModelVariables>
     <ScalarVariable name="y" valueReference="0" causality="output"><Real/></ScalarVariable>
   </ModelVariables>
-  <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure>
+  <ModelStructure><Outputs><Unknown index="1"/></Outputs><InitialUnknowns><Unknown index="1"/></InitialUnknowns></ModelStructure>
 </fmiModelDescription>
 "#;
 
@@ -26,7 +26,7 @@ const MODEL_EXCHANGE_XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
   <ModelVariables>
     <ScalarVariable name="y" valueReference="0" causality="output"><Real/></ScalarVariable>
   </ModelVariables>
-  <ModelStructure><Outputs><Unknown index="1"/></Outputs></ModelStructure>
+  <ModelStructure><Outputs><Unknown index="1"/></Outputs><InitialUnknowns><Unknown index="1"/></InitialUnknowns></ModelStructure>
 </fmiModelDescription>
 "#;
 

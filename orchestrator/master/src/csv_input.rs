@@ -50,12 +50,25 @@ pub struct CsvInput {
 }
 
 impl CsvInput {
-    /// Reads and parses an input file.
+    /// Reads and parses an input file: a regular file of at most
+    /// [`fmi_import::archive::MAX_CSV_SIZE`] (1 GiB).
     pub fn read(path: &Path) -> Result<Self, CsvError> {
-        let text = std::fs::read_to_string(path).map_err(|e| CsvError {
+        let cannot_read = |e: std::io::Error| CsvError {
             file: Some(path.to_path_buf()),
             line: None,
             message: format!("cannot read the file: {e}"),
+        };
+        let bytes = fmi_import::archive::read_file_limited(
+            path,
+            fmi_import::archive::MAX_CSV_SIZE,
+            "input CSV files",
+        )
+        .map_err(cannot_read)?;
+        let text = String::from_utf8(bytes).map_err(|_| {
+            cannot_read(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                "stream did not contain valid UTF-8",
+            ))
         })?;
         Self::parse(&text, Some(path))
     }

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use fmi_import::{
-    CallTrace, CallTraceStyle, FmiError, Fmu, ImportError, Instance, InstantiateOptions,
+    CallTrace, CallTraceStyle, FmiError, Fmu, FmuOptions, ImportError, Instance, InstantiateOptions,
 };
 use ssp_system::{
     BoundParameter, FmuLocator, LoadedSystem, Location, ParameterValue, ResolvedSystem,
@@ -96,12 +96,24 @@ impl OpenSystem {
     /// Loads `path` (.ssd or .ssp), finds each component's FMU with `locator` (its overrides
     /// first, then the `source` next to the system file, then its search path), opens them and
     /// resolves the system.
+    ///
+    /// Each FMU's model description must pass FMI 2.0's checks; see
+    /// [`open_with`](Self::open_with).
     pub fn open(path: &Path, locator: &FmuLocator) -> Result<Self, SessionError> {
+        Self::open_with(path, locator, FmuOptions::default())
+    }
+
+    /// [`open`](Self::open), each FMU opened with `options`.
+    pub fn open_with(
+        path: &Path,
+        locator: &FmuLocator,
+        options: FmuOptions,
+    ) -> Result<Self, SessionError> {
         let loaded = load_system(path)?;
         let paths = locator.locate_all(&loaded.description)?;
         let fmus = paths
             .iter()
-            .map(|p| Fmu::open(p))
+            .map(|p| Fmu::open_with(p, options))
             .collect::<Result<Vec<_>, _>>()?;
         let models: Vec<_> = fmus.iter().map(Fmu::model_description).collect();
         let system = resolve(&loaded.description, &models)?;

@@ -85,6 +85,10 @@ pub struct RunOutputs {
     /// Print every FMI call (in fmusim's format) to stderr.
     #[arg(long)]
     pub log_fmi_calls: bool,
+    /// Run FMUs whose model description breaks FMI 2.0's rules (as `orchestrator info` lists
+    /// them); by default they are refused (FMPy's `validate=False`).
+    #[arg(long)]
+    pub no_check: bool,
 }
 
 #[derive(clap::Args, Debug)]

@@ -5,13 +5,17 @@ use ce150_study::layout::StudyLayout;
 use ce150_study::run::axis_metrics;
 use cosim_master::Signals;
 use cosim_master::session::{self, OpenSystem};
+use fmi_import::FmuOptions;
 
 use super::system_run::{Console, algorithm, locator};
 use super::{CliError, CliResult, RunArgs, report};
 
 pub fn run_command(args: &RunArgs, quiet: bool) -> CliResult {
     let a = &args.system_args;
-    let mut open = OpenSystem::open(&args.system, &locator(a, &[])?)?;
+    let options = FmuOptions {
+        check_model_description: !a.outputs.no_check,
+    };
+    let mut open = OpenSystem::open_with(&args.system, &locator(a, &[])?, options)?;
     open.apply_start_values(&a.start_values, "--start-value")?;
     let mut signals = Signals::new();
     session::add_input_file(&mut signals, a.input_file.as_deref())?;

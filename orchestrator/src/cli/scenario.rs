@@ -35,6 +35,7 @@ pub fn request(scenario: &'static Scenario, study: &StudyArgs, a: &SystemArgs) -
         step_size: a.step_size,
         algorithm: algorithm(a.algorithm),
         log_fmi_calls: a.outputs.log_fmi_calls,
+        check_model_descriptions: !a.outputs.no_check,
         ..StudyRequest::new(scenario)
     }
 }

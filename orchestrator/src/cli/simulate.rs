@@ -7,13 +7,16 @@
 
 use cosim_master::session::{self, OpenSystem, split_assignment};
 use cosim_master::{MasterSettings, Signals};
-use fmi_import::Fmu;
+use fmi_import::{Fmu, FmuOptions};
 
 use super::system_run::Console;
 use super::{CliError, CliResult, SimulateArgs};
 
 pub fn simulate(args: &SimulateArgs, quiet: bool) -> CliResult {
-    let fmu = Fmu::open(&args.fmu)?;
+    let options = FmuOptions {
+        check_model_description: !args.outputs.no_check,
+    };
+    let fmu = Fmu::open_with(&args.fmu, options)?;
     let md = fmu.model_description();
     let name = fmu.model_identifier().to_string();
     let experiment = md.default_experiment.clone().unwrap_or_default();

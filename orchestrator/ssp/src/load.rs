@@ -2,8 +2,10 @@
 //!
 //! An `.ssp` is a zip with `SystemStructure.ssd` at its root and the FMUs and parameter files
 //! under `resources/`. It is extracted into a private temporary directory that lives as long as
-//! the [`LoadedSystem`] (the FMU paths point into it); entries whose names would escape that
-//! directory are refused.
+//! the [`LoadedSystem`] (the FMU paths point into it), by the importer's one extraction path
+//! ([`fmi_import::archive`]) with its limits: entries whose names would escape that directory,
+//! archives that unpack to more than 4 GiB and entries that inflate past their declared size are
+//! refused, and the directory is removed again.
 //!
 //! **Finding FMUs.** A component's `source` (e.g. `resources/CE150.fmu`) is resolved against the
 //! SSD's directory, as SSP prescribes; inside an `.ssp` that is where the FMU is. So that the same
@@ -13,9 +15,9 @@
 //! 2. the source relative to the SSD's directory, if that file exists;
 //! 3. the source's file name (`CE150.fmu`) in each directory of the search path, in order.
 
-use std::fs::File;
-use std::io::Read;
 use std::path::{Path, PathBuf};
+
+use fmi_import::archive::{self, ExtractionDir};
 
 use super::error::{Location, SystemError, SystemErrorKind};
 use super::ssd::{SystemDescription, parse_ssd, read_ssd, resolve_uri};
@@ -30,7 +32,7 @@ pub const SSP_DEFAULT_SSD: &str = "SystemStructure.ssd";
 pub struct LoadedSystem {
     pub description: SystemDescription,
     /// The extraction directory of an `.ssp` (removed on drop), `None` for an `.ssd`.
-    extracted: Option<tempfile::TempDir>,
+    extracted: Option<ExtractionDir>,
 }
 
 impl LoadedSystem {
@@ -43,8 +45,13 @@ impl LoadedSystem {
 /// Reads an `.ssd` file or an `.ssp` archive (recognised by its zip signature, whatever its
 /// extension).
 pub fn load_system(path: &Path) -> Result<LoadedSystem, SystemError> {
-    if is_zip(path)? {
-        let extracted = extract_ssp(path)?;
+    if archive::is_zip(path).map_err(|e| io_error(path, e))? {
+        let extracted = archive::extract_to_temp(path, "orchestrator-ssp-").map_err(|e| {
+            SystemError::new(
+                Location::file(path),
+                SystemErrorKind::Archive(e.to_string()),
+            )
+        })?;
         let ssd_path = extracted.path().join(SSP_DEFAULT_SSD);
         if !ssd_path.is_file() {
             return Err(SystemError::new(
@@ -68,16 +75,6 @@ pub fn load_system(path: &Path) -> Result<LoadedSystem, SystemError> {
     }
 }
 
-fn is_zip(path: &Path) -> Result<bool, SystemError> {
-    let mut file = File::open(path).map_err(|e| io_error(path, e))?;
-    let mut signature = [0u8; 4];
-    match file.read_exact(&mut signature) {
-        Ok(()) => Ok(&signature == b"PK\x03\x04"),
-        // Shorter than a zip signature: not an archive (the SSD reader reports what it is).
-        Err(_) => Ok(false),
-    }
-}
-
 fn io_error(path: &Path, source: std::io::Error) -> SystemError {
     SystemError::new(
         Location::file(path),
@@ -86,40 +83,6 @@ fn io_error(path: &Path, source: std::io::Error) -> SystemError {
             source,
         },
     )
-}
-
-fn extract_ssp(path: &Path) -> Result<tempfile::TempDir, SystemError> {
-    let archive_error =
-        |message: String| SystemError::new(Location::file(path), SystemErrorKind::Archive(message));
-    let file = File::open(path).map_err(|e| io_error(path, e))?;
-    let mut archive = zip::ZipArchive::new(file).map_err(|e| archive_error(e.to_string()))?;
-    let directory = tempfile::Builder::new()
-        .prefix("orchestrator-ssp-")
-        .tempdir()
-        .map_err(|e| archive_error(format!("cannot create a temporary directory: {e}")))?;
-    for index in 0..archive.len() {
-        let mut entry = archive
-            .by_index(index)
-            .map_err(|e| archive_error(e.to_string()))?;
-        let Some(relative) = entry.enclosed_name() else {
-            return Err(archive_error(format!(
-                "entry '{}' would be extracted outside the archive's directory",
-                entry.name()
-            )));
-        };
-        let target = directory.path().join(relative);
-        let io_error = |e: std::io::Error| archive_error(format!("{}: {e}", target.display()));
-        if entry.is_dir() {
-            std::fs::create_dir_all(&target).map_err(io_error)?;
-            continue;
-        }
-        if let Some(parent) = target.parent() {
-            std::fs::create_dir_all(parent).map_err(io_error)?;
-        }
-        let mut output = File::create(&target).map_err(io_error)?;
-        std::io::copy(&mut entry, &mut output).map_err(io_error)?;
-    }
-    Ok(directory)
 }
 
 /// How to find each component's FMU (see the module documentation).
@@ -153,7 +116,9 @@ impl FmuLocator {
         let mut looked_in = Vec::new();
         if let Some(source) = &entry.source {
             if let Some(path) = resolve_uri(&system.base_dir, source) {
-                if path.is_file() {
+                // Whatever is there (a FIFO, a directory) is taken: opening it says what is wrong
+                // with it, which is clearer than "not found".
+                if path.exists() {
                     return Ok(path);
                 }
                 looked_in.push(path);

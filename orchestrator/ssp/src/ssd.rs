@@ -543,15 +543,24 @@ impl Reader<'_> {
                         )
                     })?;
                     // A parameter file that cannot be read is reported where it is referenced.
-                    let text = std::fs::read_to_string(&path).map_err(|source| {
-                        self.error(
-                            element,
-                            SystemErrorKind::Io {
-                                path: path.clone(),
-                                source,
-                            },
-                        )
-                    })?;
+                    let text = fmi_import::archive::read_xml_file(&path)
+                        .and_then(|bytes| {
+                            String::from_utf8(bytes).map_err(|_| {
+                                std::io::Error::new(
+                                    std::io::ErrorKind::InvalidData,
+                                    "not UTF-8 text",
+                                )
+                            })
+                        })
+                        .map_err(|source| {
+                            self.error(
+                                element,
+                                SystemErrorKind::Io {
+                                    path: path.clone(),
+                                    source,
+                                },
+                            )
+                        })?;
                     let values = ssv::parse_ssv(text.trim_start_matches('\u{feff}'), &path)?;
                     (ParameterSource::File(path), values)
                 }

@@ -84,9 +84,10 @@ impl LineIndex {
     }
 }
 
-/// Reads a whole file as UTF-8 text (a BOM is dropped).
+/// Reads a whole file as UTF-8 text (a BOM is dropped): a regular file of at most
+/// [`fmi_import::archive::MAX_XML_SIZE`] (256 MiB).
 pub(crate) fn read_text(path: &Path) -> Result<String, SystemError> {
-    let bytes = std::fs::read(path).map_err(|source| {
+    let bytes = fmi_import::archive::read_xml_file(path).map_err(|source| {
         SystemError::new(
             Location::file(path),
             SystemErrorKind::Io {

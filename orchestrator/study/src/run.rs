@@ -7,6 +7,7 @@ use std::str::FromStr;
 
 use cosim_master::session::{self, OpenSystem, RunObserver, SystemRun};
 use cosim_master::{Algorithm, Signal, Signals};
+use fmi_import::FmuOptions;
 use ssp_system::{Location, ParameterValue, read_ssv};
 
 use crate::StudyError;
@@ -85,6 +86,8 @@ pub struct StudyRequest {
     pub step_size: Option<f64>,
     pub algorithm: Algorithm,
     pub log_fmi_calls: bool,
+    /// Refuse FMUs whose model description fails FMI 2.0's checks (off: `--no-check`).
+    pub check_model_descriptions: bool,
 }
 
 impl StudyRequest {
@@ -103,6 +106,7 @@ impl StudyRequest {
             step_size: None,
             algorithm: Algorithm::GaussSeidel,
             log_fmi_calls: false,
+            check_model_descriptions: true,
         }
     }
 
@@ -232,7 +236,10 @@ pub fn prepare(
         &request.fmu_overrides,
         locate::search_path(&request.search_dirs),
     )?;
-    let mut open = OpenSystem::open(&system_file, &locator)?;
+    let options = FmuOptions {
+        check_model_description: request.check_model_descriptions,
+    };
+    let mut open = OpenSystem::open_with(&system_file, &locator, options)?;
     let description = &open
         .loaded
         .as_ref()
