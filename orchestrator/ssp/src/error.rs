@@ -105,6 +105,14 @@ pub enum SystemErrorKind {
         to: String,
         to_type: String,
     },
+    /// Two things that must have the same unit do not (a connection's two ends, or a connector
+    /// and its FMU variable). Units are compared by name, as declared.
+    UnitMismatch {
+        from: String,
+        from_unit: String,
+        to: String,
+        to_unit: String,
+    },
     /// A connection that does not join one output (source) to one input (sink).
     ConnectionDirection {
         start: String,
@@ -230,6 +238,16 @@ impl fmt::Display for SystemErrorKind {
             } => write!(
                 f,
                 "type mismatch: '{from}' is {from_type} but '{to}' is {to_type}"
+            ),
+            Self::UnitMismatch {
+                from,
+                from_unit,
+                to,
+                to_unit,
+            } => write!(
+                f,
+                "unit mismatch: '{from}' is in \"{from_unit}\" but '{to}' is in \"{to_unit}\" \
+                 (the master copies values unconverted)"
             ),
             Self::ConnectionDirection {
                 start,

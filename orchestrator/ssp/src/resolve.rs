@@ -267,6 +267,20 @@ impl<'a> Resolver<'a> {
                         },
                     ));
                 }
+                let md = self.models[c];
+                if let (Some(declared), Some(actual)) = (&connector.unit, variable.unit(md))
+                    && declared != actual
+                {
+                    return Err(SystemError::new(
+                        location,
+                        SystemErrorKind::UnitMismatch {
+                            from: format!("connector {}.{}", component.name, connector.name),
+                            from_unit: declared.clone(),
+                            to: format!("FMU variable {}", variable.name),
+                            to_unit: actual.to_string(),
+                        },
+                    ));
+                }
                 if let Some(declared) = connector.connector_type {
                     let actual = variable_base_type(variable);
                     if connector_base_type(declared) != Some(actual) {
@@ -390,6 +404,7 @@ impl<'a> Resolver<'a> {
                 }
                 _ => {}
             }
+            self.check_units(source, sink, &location)?;
             if let Some(t @ BaseType::String) = source_type.or(sink_type) {
                 return Err(SystemError::new(
                     location,
@@ -566,6 +581,71 @@ impl<'a> Resolver<'a> {
                 problem,
             },
         ))
+    }
+
+    /// The declared unit of an end: the FMU variable's (its own or its declaredType's), or the
+    /// system connector's `unit` attribute.
+    fn end_unit(&self, end: End) -> Option<&'a str> {
+        match end {
+            End::Variable {
+                component,
+                variable,
+            } => {
+                let md = self.models[component];
+                md.model_variables[variable].unit(md)
+            }
+            End::System(index) => self.description.connectors[index].unit.as_deref(),
+        }
+    }
+
+    /// Refuses a connection whose ends declare different units; warns about a unit that is
+    /// defined neither in the FMU's UnitDefinitions nor in the SSD's Units.
+    fn check_units(
+        &mut self,
+        source: End,
+        sink: End,
+        location: &Location,
+    ) -> Result<(), SystemError> {
+        let (from_unit, to_unit) = (self.end_unit(source), self.end_unit(sink));
+        if let (Some(from_unit), Some(to_unit)) = (from_unit, to_unit)
+            && from_unit != to_unit
+        {
+            return Err(SystemError::new(
+                location.clone(),
+                SystemErrorKind::UnitMismatch {
+                    from: self.end_name(source),
+                    from_unit: from_unit.to_string(),
+                    to: self.end_name(sink),
+                    to_unit: to_unit.to_string(),
+                },
+            ));
+        }
+        for (end, unit) in [(source, from_unit), (sink, to_unit)] {
+            let Some(unit) = unit else { continue };
+            let defined_in_ssd = self.description.units.iter().any(|u| u == unit);
+            let defined_in_fmu = match end {
+                End::Variable { component, .. } => self.models[component].unit(unit).is_some(),
+                End::System(_) => false,
+            };
+            if !defined_in_ssd && !defined_in_fmu {
+                let message = format!(
+                    "unit \"{unit}\" of '{}' is defined neither in {} nor in the SSD's \
+                     <ssd:Units>: it is compared by name only",
+                    self.end_name(end),
+                    match end {
+                        End::Variable { .. } => "the model description's <UnitDefinitions>",
+                        End::System(_) => "a model description",
+                    }
+                );
+                if !self.warnings.iter().any(|w| w.message == message) {
+                    self.warnings.push(SystemWarning {
+                        location: location.clone(),
+                        message,
+                    });
+                }
+            }
+        }
+        Ok(())
     }
 
     fn end_type(&self, end: End, system_types: &[Option<BaseType>]) -> Option<BaseType> {
@@ -789,6 +869,7 @@ impl ResolvedSystem {
             connections: Vec::new(),
             parameter_bindings: Vec::new(),
             default_experiment: None,
+            units: Vec::new(),
             annotations: Vec::new(),
         };
         let mut system = resolve(&description, &[model_description])?;

@@ -118,6 +118,8 @@ pub struct Connector {
     /// `None` when no type element is given: then the FMU variable's type is used (components) or
     /// the type is inferred from the connections (system connectors).
     pub connector_type: Option<ConnectorType>,
+    /// The `unit` of the type element (`<ssc:Real unit="rad"/>`), as written.
+    pub unit: Option<String>,
     pub line: usize,
     /// The element name as written, for messages.
     pub element: String,
@@ -214,6 +216,8 @@ pub struct SystemDescription {
     /// Bindings on the system: names are `component.variable`, or a system connector's name.
     pub parameter_bindings: Vec<ParameterBinding>,
     pub default_experiment: Option<Experiment>,
+    /// The names of the units the SSD defines (`<ssd:Units><ssc:Unit name="..."/>`).
+    pub units: Vec<String>,
     /// The vendor annotations of the SystemStructureDescription and of its System, in document
     /// order (SSP's extension point: tools read the types they know and ignore the rest).
     pub annotations: Vec<Annotation>,
@@ -369,6 +373,15 @@ impl Reader<'_> {
             connections,
             parameter_bindings: self.bindings(system)?,
             default_experiment,
+            units: root
+                .child("Units")
+                .map(|list| {
+                    list.children_named("Unit")
+                        .filter_map(|unit| unit.attr("name"))
+                        .map(str::to_string)
+                        .collect()
+                })
+                .unwrap_or_default(),
             annotations: [root, system]
                 .iter()
                 .filter_map(|owner| owner.child("Annotations"))
@@ -403,10 +416,14 @@ impl Reader<'_> {
                     },
                 )
             })?;
-            let connector_type = element
+            let type_element = element
                 .children
                 .iter()
-                .find_map(|c| ConnectorType::parse(&c.local));
+                .find(|c| ConnectorType::parse(&c.local).is_some());
+            let connector_type = type_element.and_then(|c| ConnectorType::parse(&c.local));
+            let unit = type_element
+                .and_then(|c| c.attr("unit"))
+                .map(str::to_string);
             if let Some(first) = connectors.iter().find(|c| c.name == name) {
                 return Err(self.error(
                     element,
@@ -421,6 +438,7 @@ impl Reader<'_> {
                 name: name.to_string(),
                 kind,
                 connector_type,
+                unit,
                 line: element.line,
                 element: element.name.clone(),
             });
