@@ -6,7 +6,7 @@ start values, no disturbance), with
 
 * the Jacobi variant of our FMPy master (same exchange as ecos), to 1e-12;
 * the orchestrator's ``--algorithm jacobi`` run, to 1e-12;
-* itself loading our ``systems/ce150-fisc.ssd`` packed as an ``.ssp`` archive.
+* itself loading the shipped ``target/fmu/ce150-fisc.ssp``, unchanged.
 
 Each master only copies doubles between the FMUs, so when the exchange is the same the results
 are the same to the last bit; 1e-12 leaves room for nothing but a different exchange.
@@ -22,7 +22,6 @@ import pytest
 from closed_loop import ecos_master, runs
 
 TOLERANCE = 1e-12
-SSD = runs.REPO / "systems" / "ce150-fisc.ssd"
 
 
 @functools.lru_cache(maxsize=None)
@@ -90,15 +89,10 @@ def test_ecos_matches_the_orchestrator_jacobi_run(orchestrator_bin, ce150_fmu, f
         assert value <= TOLERANCE, f"{name} differs by {value:.3e}"
 
 
-def test_ecos_runs_our_ssp(ce150_fmu, fisc_fmu, tmp_path):
-    """Our system file, packed as an .ssp with the FMUs, loads in ecos and gives the same run
-    as the system built through ecospy's API."""
-    from pathlib import Path
-
-    archive, dropped = ecos_master.build_ssp(
-        SSD, {"CE150.fmu": Path(ce150_fmu), "FISC.fmu": Path(fisc_fmu)}, tmp_path / "ce150-fisc.ssp")
-    if dropped:
-        print("connections to system connectors left out for ecos (set as start values):",
-              "; ".join(dropped))
+def test_ecos_runs_our_shipped_ssp(ce150_fmu, fisc_fmu):
+    """The shipped ``target/fmu/ce150-fisc.ssp``, as ``cargo xtask fmus`` packs it, loads in ecos
+    unchanged and gives the same run as the system built through ecospy's API."""
+    archive = runs.REPO / "target" / "fmu" / "ce150-fisc.ssp"
+    assert archive.exists(), f"{archive} is missing: run `cargo xtask fmus` first"
     got = ecos_master.run_step(preset="paper", h=runs.H, stop_time=runs.STOP_TIME, ssp=archive)
-    assert_same_run(got, ecos_step(ce150_fmu, fisc_fmu, "paper"), "ecos from our .ssp vs API")
+    assert_same_run(got, ecos_step(ce150_fmu, fisc_fmu, "paper"), "ecos from the shipped .ssp vs API")

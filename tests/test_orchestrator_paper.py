@@ -178,8 +178,8 @@ def test_step_settles_without_steady_state_error(scenario_run):
 def test_sign_law_chatters_at_least_100x_more_than_takagi_sugeno(scenario_run):
     fuzzy = scenario_run("step", switching="takagi-sugeno")
     sign = scenario_run("step", switching="sign")
-    assert fuzzy.metrics["switching"] == "takagi_sugeno"
-    assert sign.metrics["switching"] == "sign"
+    assert fuzzy.metrics["variant"] == "takagi-sugeno"
+    assert sign.metrics["variant"] == "sign"
     # The explicit takagi-sugeno is the FMU's default law.
     np.testing.assert_array_equal(fuzzy.columns["controller.u1"],
                                   scenario_run("step").columns["controller.u1"])

@@ -36,8 +36,10 @@ STOP_TIME = 50.0
 STEP = 0.5
 ANGLE_TOLERANCE = 1e-9  # rad, on psi and phi
 SSD = runs.REPO / "systems" / "ce150-pid.ssd"
-SYSTEM_INPUTS = ("psi_ref", "dpsi_ref", "ddpsi_ref", "phi_ref", "dphi_ref", "ddphi_ref",
-                 "d_psi", "d_phi")
+# The system's open inputs (no connection feeds them), fed by an input file.
+SYSTEM_INPUTS = tuple(f"controller.{n}" for n in ("psi_ref", "dpsi_ref", "ddpsi_ref", "phi_ref",
+                                                  "dphi_ref", "ddphi_ref")) + (
+    "plant.d_psi", "plant.d_phi")
 SSV = "{http://ssp-standard.org/SSP1/SystemStructureParameterValues}"
 
 
@@ -123,7 +125,8 @@ def test_fmu_start_values_are_the_python_tuning(pid_fmu):
 def run_orchestrator_step(tmp_path: Path, binary: Path, start_values: dict[str, float]):
     """``orchestrator run systems/ce150-pid.ssd`` with the step scenario as an input file."""
     inputs = tmp_path / "step-inputs.csv"
-    values = {name: 0.0 for name in SYSTEM_INPUTS} | {"psi_ref": STEP, "phi_ref": STEP}
+    values = {name: 0.0 for name in SYSTEM_INPUTS} | {"controller.psi_ref": STEP,
+                                                      "controller.phi_ref": STEP}
     rows = [",".join(["time", *SYSTEM_INPUTS])]
     for t in (0.0, STOP_TIME):
         rows.append(",".join([repr(t), *(repr(values[n]) for n in SYSTEM_INPUTS)]))

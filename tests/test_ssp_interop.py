@@ -11,11 +11,11 @@
   orchestrator's closed loop. Its PyPI release is a source archive whose build downloads the
   binaries from OpenModelica's own server, so it cannot be installed where only package
   registries are reachable: then the test is skipped, saying so.
-* ecos (``ecospy``) and the shipped ``.ssp``: ecos 0.7.2's SSP reader
-  (``src/ecos/ssp/ssp.cpp``, ``parse_connection``) requires both ends of every connection to be
-  components, so a system with its own input and output connectors (ours: the references and
-  disturbances in, psi and phi out) does not load ("No element named: "). That is recorded as a
-  strict expected failure: the day the shipped file loads, the test says so.
+* ecos (``ecospy``) loads the shipped ``ce150-fisc.ssp`` as it is. Its SSP reader (ecos 0.7.2,
+  ``src/ecos/ssp/ssp.cpp``, ``parse_connection``) requires both ends of every connection to be
+  components ("No element named: " otherwise), so the bundled systems have no connectors of
+  their own: the references and disturbances are the components' open inputs, fed by name.
+  ``test_ecospy.py`` compares what ecos computes from it with the other masters.
 """
 
 from __future__ import annotations
@@ -124,12 +124,15 @@ def test_the_orchestrator_reads_the_annotated_system(orchestrator_bin, tmp_path)
 # OMSimulator 2.1.3
 
 STEP = 0.5
-SYSTEM_INPUTS = ("psi_ref", "dpsi_ref", "ddpsi_ref", "phi_ref", "dphi_ref", "ddphi_ref",
-                 "d_psi", "d_phi")
+# The open inputs of the bundled system (no connection feeds them).
+SYSTEM_INPUTS = tuple(f"controller.{n}" for n in ("psi_ref", "dpsi_ref", "ddpsi_ref", "phi_ref",
+                                                  "dphi_ref", "ddphi_ref")) + (
+    "plant.d_psi", "plant.d_phi")
 
 
 def step_inputs() -> dict[str, float]:
-    return {name: 0.0 for name in SYSTEM_INPUTS} | {"psi_ref": STEP, "phi_ref": STEP}
+    return {name: 0.0 for name in SYSTEM_INPUTS} | {"controller.psi_ref": STEP,
+                                                    "controller.phi_ref": STEP}
 
 
 def orchestrator_run(binary: Path, ssp: Path, tmp_path: Path, stop_time: float):
@@ -189,26 +192,28 @@ def test_omsimulator_simulates_the_shipped_ssp_like_the_orchestrator(orchestrato
 # ---------------------------------------------------------------------------------------------
 # ecos
 
-@pytest.mark.xfail(strict=True, reason="ecos 0.7.2 loads only component-to-component "
-                   "connections; the shipped system has its own input and output connectors")
 def test_ecos_loads_the_shipped_ssp_unchanged():
     import ecospy
 
     ecospy.EcosLib.set_log_level("warn")
     sim = ecospy.EcosSimulation(step_size=runs.H, ssp_path=str(shipped_ssp("ce150-fisc")))
     try:
-        assert sim.init()
-        sim.step(10)
-        assert sim.get_time() == pytest.approx(10 * runs.H)
+        sim.set_real("controller::psi_ref", STEP)
+        assert sim.init(), ecospy.EcosLib.get_last_error()
+        sim.step(100)
+        assert sim.get_time() == pytest.approx(100 * runs.H)
+        # The loop is closed through the file's connections: the controller sees the plant's
+        # state, the plant the controller's command.
+        assert sim.get_real("controller::x[1]") == sim.get_real("plant::x[1]")
+        assert sim.get_real("plant::u1") != 0.0
     finally:
         sim.free()
 
 
-def test_ecos_refuses_the_shipped_ssp_for_its_system_connectors():
-    """What the expected failure above is, precisely: ecos names the empty start element of the
-    first connection from a system connector, nothing else."""
-    import ecospy
-
-    ecospy.EcosLib.set_log_level("off")
-    with pytest.raises(Exception, match=r"No element named: $"):
-        ecospy.EcosSimulation(step_size=runs.H, ssp_path=str(shipped_ssp("ce150-fisc")))
+def test_every_connection_joins_two_components():
+    """What ecos requires (see the module's documentation)."""
+    for name, text in ssd_texts():
+        system = ET.fromstring(text).find(f"{{{SSD_NS}}}System")
+        assert system.find(f"{{{SSD_NS}}}Connectors") is None, name
+        for connection in system.iterfind(f"{{{SSD_NS}}}Connections/{{{SSD_NS}}}Connection"):
+            assert connection.get("startElement") and connection.get("endElement"), name

@@ -118,14 +118,14 @@ fn fingerprint<M: Model>() -> String {
 /// when the interface (anything in the modelDescription.xml) changes.
 pub fn guid<M: Model>() -> String {
     let h = fnv1a128(fingerprint::<M>().as_bytes());
-    let hex = format!("{h:032x}");
+    // 8-4-4-4-12 hex digits of the 128-bit hash.
     format!(
-        "{{{}-{}-{}-{}-{}}}",
-        &hex[0..8],
-        &hex[8..12],
-        &hex[12..16],
-        &hex[16..20],
-        &hex[20..32]
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        h >> 96,
+        (h >> 80) & 0xffff,
+        (h >> 64) & 0xffff,
+        (h >> 48) & 0xffff,
+        h & 0xffff_ffff_ffff
     )
 }
 

@@ -1,6 +1,7 @@
 //! The presets: the `.ssv` files in `resources/` and the Rust tables say the same, name real
 //! parameters of the right type, and do what the design note says.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(clippy::string_slice)] // tests: a panic is a failed test, slices index known ASCII
 
 use fmi_export::{Causality, Model, StateWriter, Value};
 use fmu_controller::FiscFmu;

@@ -40,6 +40,7 @@
 //! - **Tuning that has no answer** (no real trim root, a non-positive channel gain, lag or
 //!   damping, a negative stiffness past `psi = pi/2`) is a [`tuning::TuningError`], never a
 //!   guess; for Table 2 it does not happen (tested).
+#![forbid(unsafe_code)]
 pub mod fmu;
 pub mod law;
 pub mod presets;

@@ -10,6 +10,7 @@
 //!   library links into other binaries without symbol clashes.
 //!
 //! Axes (design note section 1): `x1 = psi` is the elevation (pitch) angle, `x5 = phi` the azimuth.
+#![forbid(unsafe_code)]
 
 pub mod fmu;
 pub mod model;

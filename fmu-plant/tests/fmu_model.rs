@@ -1,6 +1,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 //! `Ce150Fmu` through the `fmi_export::Model` trait and its declaration, from plain Rust (the C ABI
 //! is tested where the export layer is).
+#![allow(clippy::unreachable)] // tests: a panic is a failed test, slices index known ASCII
 
 use std::collections::HashSet;
 

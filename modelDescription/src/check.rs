@@ -236,8 +236,8 @@ fn is_xs_date_time(text: &str) -> bool {
     }
     let (clock, zone) = if let Some(clock) = time.strip_suffix('Z') {
         (clock, None)
-    } else if let Some(split) = time.rfind(['+', '-']) {
-        (&time[..split], Some(&time[split + 1..]))
+    } else if let Some((clock, zone)) = time.rsplit_once(['+', '-']) {
+        (clock, Some(zone))
     } else {
         (time, None)
     };

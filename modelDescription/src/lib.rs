@@ -32,6 +32,7 @@
 //! assert_eq!(ModelDescription::from_xml(&md.to_xml())?, md);
 //! # Ok::<(), model_description::ReadError>(())
 //! ```
+#![forbid(unsafe_code)]
 pub mod types;
 
 mod check;

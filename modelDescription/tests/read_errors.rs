@@ -1,5 +1,6 @@
 //! Malformed input: each gives a `ReadError` whose message says what and where.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(clippy::string_slice)] // tests: a panic is a failed test, slices index known ASCII
 
 use model_description::*;
 

@@ -1,5 +1,6 @@
 //! Writing: `from_xml(to_xml(md)) == md`, the form of the output, and XSD validity.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(clippy::string_slice)] // tests: a panic is a failed test, slices index known ASCII
 
 mod common;
 

@@ -5,4 +5,5 @@
 //! - [`cosim_master`]: the master algorithms over a flat buffer of values;
 //! - [`ce150_study`]: the CE150 scenarios, metrics and figures;
 //! - [`cli`]: the commands (`simulate`, `run`, `scenario`, `compare`, `info`).
+#![forbid(unsafe_code)]
 pub mod cli;

@@ -1,4 +1,5 @@
 //! The `orchestrator` command (see `orchestrator --help` and `orchestrator::cli`).
+#![forbid(unsafe_code)]
 
 use std::process::ExitCode;
 

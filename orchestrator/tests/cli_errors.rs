@@ -7,6 +7,7 @@
 //! does not have, `info`) use the packaged `target/fmu/CE150.fmu` / `FISC.fmu`; when those are not
 //! built (`cargo xtask fmus`) they print a note and check nothing.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(clippy::string_slice)] // tests: a panic is a failed test, slices index known ASCII
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

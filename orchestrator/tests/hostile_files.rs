@@ -78,13 +78,15 @@ fn refused(args: &[&str], what: &str) -> String {
         1,
         "{what}: one stderr line expected:\n{stderr}"
     );
-    assert!(lines[0].starts_with(PREFIX), "{what}: {}", lines[0]);
+    let message = lines[0]
+        .strip_prefix(PREFIX)
+        .unwrap_or_else(|| panic!("{what}: {}", lines[0]));
     assert_eq!(
         tmp.leftovers(),
         Vec::<String>::new(),
         "{what}: temporary files left behind"
     );
-    lines[0][PREFIX.len()..].to_string()
+    message.to_string()
 }
 
 fn assert_mentions(message: &str, words: &[&str]) {

@@ -22,10 +22,6 @@ read right after the controller's previous step (computed from c_k and x_{k-1}).
 
 from __future__ import annotations
 
-import shutil
-import tempfile
-import xml.etree.ElementTree as ET
-import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -133,72 +129,3 @@ def run_step_with_csv(ce150_fmu: str, fisc_fmu: str, csv_path: Path, preset: str
         sim.terminate()
     finally:
         sim.free()
-
-
-# ---------------------------------------------------------------------------------------------
-# Our SSP file for ecos
-
-SSP_NAMESPACES = {
-    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
-    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
-    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
-    "ssm": "http://ssp-standard.org/SSP1/SystemStructureParameterMapping",
-    "ssb": "http://ssp-standard.org/SSP1/SystemStructureSignalDictionary",
-}
-
-
-def build_ssp(ssd: Path, fmus: dict[str, Path], out: Path) -> tuple[Path, list[str]]:
-    """Packs our ``.ssd`` with the FMUs into an ``.ssp`` archive that ecos 0.7.2 can load.
-
-    ecos's SSP reader (``src/ecos/ssp/ssp.cpp``) matches element names with their literal
-    prefixes (``ssd:``, ``ssc:``, ``ssv:``) and knows only component-to-component connections
-    (a connection from a system connector makes it fail with "No element named"). So the copy
-    (1) is written with the standard prefixes, (2) points each component's ``source`` at
-    ``resources/<file name>`` inside the archive (``fmus`` maps a component's FMU file name
-    to the file to pack) and (3) drops connections to or from the system's own connectors;
-    their values are set as start values by the caller. Returns the archive and the
-    descriptions of the dropped connections.
-    """
-    for prefix, uri in SSP_NAMESPACES.items():
-        ET.register_namespace(prefix, uri)
-    tree = ET.parse(ssd)
-    root = tree.getroot()
-    ns = {"ssd": SSP_NAMESPACES["ssd"]}
-    system = root.find("ssd:System", ns)
-    if system is None:
-        raise ValueError(f"{ssd}: no ssd:System")
-    staging = Path(tempfile.mkdtemp(prefix="ssp-"))
-    try:
-        (staging / "resources").mkdir()
-        components = set()
-        for component in system.iterfind("ssd:Elements/ssd:Component", ns):
-            components.add(component.get("name"))
-            source = component.get("source", "")
-            name = Path(source).name
-            if name not in fmus:
-                raise ValueError(f"{ssd}: no FMU given for component source {source!r}")
-            shutil.copy(fmus[name], staging / "resources" / name)
-            component.set("source", f"resources/{name}")
-            for binding in component.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", ns):
-                bound = binding.get("source")
-                if bound:  # an external .ssv, relative to the .ssd
-                    target = staging / bound
-                    target.parent.mkdir(parents=True, exist_ok=True)
-                    shutil.copy((ssd.parent / bound).resolve(), target)
-        dropped = []
-        connections = system.find("ssd:Connections", ns)
-        if connections is not None:
-            for connection in list(connections):
-                start, end = connection.get("startElement"), connection.get("endElement")
-                if start not in components or end not in components:
-                    dropped.append(f"{start or '<system>'}.{connection.get('startConnector')} -> "
-                                   f"{end or '<system>'}.{connection.get('endConnector')}")
-                    connections.remove(connection)
-        tree.write(staging / "SystemStructure.ssd", xml_declaration=True, encoding="UTF-8")
-        with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as archive:
-            for path in sorted(staging.rglob("*")):
-                if path.is_file():
-                    archive.write(path, path.relative_to(staging).as_posix())
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
-    return out, dropped

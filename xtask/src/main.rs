@@ -10,6 +10,7 @@
 //!   cross-tool tests under `tests/` in a Python venv it creates (pinned FMPy and friends).
 //! - `bench`: the benchmark of issue 4 (orchestrator vs FMPy master vs ecos vs monolithic loop).
 //! - `describe FMU_NAME`: print a generated modelDescription.xml (CE150, FISC or PID).
+#![forbid(unsafe_code)]
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
 mod package;

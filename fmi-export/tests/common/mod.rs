@@ -2,6 +2,7 @@
 //! integrated exactly over each step, with a tunable gain, a fixed time constant, an enumeration
 //! and a boolean. It exercises every kind of variable the declaration supports.
 #![allow(dead_code)]
+#![allow(clippy::panic_in_result_fn)] // tests: a panic is a failed test, slices index known ASCII
 
 use fmi_export::*;
 

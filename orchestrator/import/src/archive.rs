@@ -393,6 +393,7 @@ pub fn extract(archive_path: &Path, into: &Path) -> Result<(), ArchiveError> {
 }
 
 #[cfg(test)]
+#[allow(clippy::panic_in_result_fn)] // a failed assertion is a failed test
 mod tests {
     use super::*;
 

@@ -352,11 +352,13 @@ pub(crate) fn file_uri(path: &Path) -> String {
     let text = path.to_string_lossy();
     let mut uri = String::with_capacity(text.len() + 8);
     let rest: &str = if cfg!(windows) {
-        let bytes = text.as_bytes();
-        if bytes.len() >= 2 && bytes[1] == b':' {
+        let drive = text
+            .split_at_checked(2)
+            .filter(|(drive, _)| drive.as_bytes().get(1) == Some(&b':'));
+        if let Some((drive, rest)) = drive {
             uri.push_str("file:///");
-            uri.push_str(&text[..2]);
-            &text[2..]
+            uri.push_str(drive);
+            rest
         } else {
             uri.push_str("file:");
             &text

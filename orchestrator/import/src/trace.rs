@@ -471,16 +471,19 @@ pub(crate) fn push_python_float(out: &mut String, value: f64) {
                 }
                 out.push_str(".0");
             } else {
-                out.push_str(&digits[..integer_digits]);
+                // `digits` is ASCII: any index is a char boundary.
+                let (integer, fraction) = digits.split_at(integer_digits);
+                out.push_str(integer);
                 out.push('.');
-                out.push_str(&digits[integer_digits..]);
+                out.push_str(fraction);
             }
         }
     } else {
-        out.push_str(&digits[..1]);
-        if digits.len() > 1 {
+        let (first, rest) = digits.split_at(1.min(digits.len()));
+        out.push_str(first);
+        if !rest.is_empty() {
             out.push('.');
-            out.push_str(&digits[1..]);
+            out.push_str(rest);
         }
         out.push('e');
         out.push(if exponent < 0 { '-' } else { '+' });

@@ -11,6 +11,7 @@
 //! The hot loop is flat: names are resolved to value references and buffer slots when the master
 //! is built; per component and step there is one batched set and one batched get per type, into
 //! preallocated arrays; results go into preallocated columns.
+#![forbid(unsafe_code)]
 mod algorithm;
 mod buffers;
 pub mod csv_input;

@@ -81,13 +81,12 @@ fn find_target(system: &ResolvedSystem, name: &str) -> Option<Target> {
         .components
         .iter()
         .enumerate()
-        .filter(|(_, c)| {
-            name.len() > c.name.len() + 1
-                && name.starts_with(c.name.as_str())
-                && name.as_bytes()[c.name.len()] == b'.'
+        .filter_map(|(i, c)| {
+            let variable = name.strip_prefix(c.name.as_str())?.strip_prefix('.')?;
+            (!variable.is_empty()).then_some((i, c.name.len(), variable))
         })
-        .max_by_key(|(_, c)| c.name.len())
-        .and_then(|(i, c)| in_component(i, &name[c.name.len() + 1..]));
+        .max_by_key(|&(_, length, _)| length)
+        .and_then(|(i, _, variable)| in_component(i, variable));
     by_prefix.or_else(|| {
         if system.components.len() == 1 {
             in_component(0, name)

@@ -275,8 +275,19 @@ impl OpenSystem {
         observer: &mut dyn RunObserver,
     ) -> Result<SystemRun, SessionError> {
         let units = self.instantiate(log_fmi_calls)?;
+        // An unconnected input that a signal feeds is not worth a warning.
+        let fed: Vec<String> = signals.names().map(str::to_string).collect();
         let mut master = Master::new(&self.system, units, signals, settings.clone())?;
-        let system_warnings = self.system.warnings.iter().map(ToString::to_string);
+        let system_warnings = self
+            .system
+            .warnings
+            .iter()
+            .filter(|w| {
+                w.unconnected_input
+                    .as_ref()
+                    .is_none_or(|i| !fed.contains(i))
+            })
+            .map(ToString::to_string);
         for warning in system_warnings.chain(master.warnings().iter().cloned()) {
             observer.warning(&warning);
         }

@@ -27,14 +27,14 @@ fn instances(fmus: &[Fmu], system: &ResolvedSystem) -> Vec<Instance> {
 
 fn step_signals() -> Signals {
     Signals::new()
-        .with("psi_ref", Signal::Constant(0.5))
-        .with("phi_ref", Signal::Constant(0.5))
-        .with("dpsi_ref", Signal::Constant(0.0))
-        .with("ddpsi_ref", Signal::Constant(0.0))
-        .with("dphi_ref", Signal::Constant(0.0))
-        .with("ddphi_ref", Signal::Constant(0.0))
-        .with("d_psi", Signal::Constant(0.0))
-        .with("d_phi", Signal::Constant(0.0))
+        .with("controller.psi_ref", Signal::Constant(0.5))
+        .with("controller.phi_ref", Signal::Constant(0.5))
+        .with("controller.dpsi_ref", Signal::Constant(0.0))
+        .with("controller.ddpsi_ref", Signal::Constant(0.0))
+        .with("controller.dphi_ref", Signal::Constant(0.0))
+        .with("controller.ddphi_ref", Signal::Constant(0.0))
+        .with("plant.d_psi", Signal::Constant(0.0))
+        .with("plant.d_phi", Signal::Constant(0.0))
 }
 
 fn run(system: &ResolvedSystem, fmus: &[Fmu], algorithm: Algorithm, stop: f64) -> Results {
@@ -53,7 +53,27 @@ fn the_bundled_ssd_matches_the_packaged_fmus() {
     let Some((system, _fmus)) = fmus() else {
         return;
     };
-    assert!(system.warnings.is_empty(), "{:?}", system.warnings);
+    // The only warnings: the open inputs (references, disturbances), which a run feeds by name.
+    let mut open: Vec<&str> = system
+        .warnings
+        .iter()
+        .map(|w| w.unconnected_input.as_deref().unwrap_or(&w.message))
+        .collect();
+    open.sort_unstable();
+    assert_eq!(
+        open,
+        [
+            "controller.ddphi_ref",
+            "controller.ddpsi_ref",
+            "controller.dphi_ref",
+            "controller.dpsi_ref",
+            "controller.phi_ref",
+            "controller.psi_ref",
+            "plant.d_phi",
+            "plant.d_psi"
+        ]
+    );
+    assert!(system.system_inputs.is_empty() && system.system_outputs.is_empty());
     // The plant declares no feedthrough, the controller does: plant first.
     assert_eq!(system.order, vec![0, 1]);
     let (plant, controller) = (&system.components[0], &system.components[1]);
@@ -145,8 +165,8 @@ fn gauss_seidel_reproduces_the_design_note_scheme_with_the_real_fmus() {
     let (psi, u1) = by_hand(&system, &fmus, steps, 0.001);
     assert_eq!(results.column("plant.x[1]").unwrap(), psi.as_slice());
     assert_eq!(results.column("controller.u1").unwrap(), u1.as_slice());
-    // The system output psi is the plant's.
-    assert_eq!(results.column("psi"), results.column("plant.psi"));
+    // The system has no outputs of its own: the plant's are recorded.
+    assert!(results.column("psi").is_none() && results.column("plant.psi").is_some());
     // The controller acts: u1 moves off zero and stays within its limits.
     assert!(u1.iter().any(|u| u.abs() > 1e-3));
     assert!(u1.iter().all(|u| (-1.0..=1.0).contains(u)), "{u1:?}");

@@ -49,6 +49,7 @@ pub fn title(settings: &[(&str, String)]) -> String {
 
 /// `--plot` and `--metrics` of one run of a system with the study annotation, and the metrics
 /// table on stdout unless quiet (or, with `print_table` false, never).
+#[allow(clippy::too_many_arguments)] // each is one of the command's independent outputs
 pub fn write_study(
     run: &SystemRun,
     layout: &StudyLayout,

@@ -363,6 +363,9 @@ impl std::error::Error for SystemError {
 pub struct SystemWarning {
     pub location: Location,
     pub message: String,
+    /// `component.input` when the warning is that this input is not connected (a signal may
+    /// still feed it: then a front end drops the warning).
+    pub unconnected_input: Option<String>,
 }
 
 impl fmt::Display for SystemWarning {

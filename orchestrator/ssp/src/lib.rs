@@ -9,6 +9,7 @@
 //! 3. [`resolve()`] checks the description against each component's model description and
 //!    resolves names to value references once, with the Gauss-Seidel order ([`graph`]): a
 //!    [`ResolvedSystem`], what the master runs.
+#![forbid(unsafe_code)]
 pub mod error;
 pub mod graph;
 pub mod load;

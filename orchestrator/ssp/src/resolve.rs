@@ -210,6 +210,7 @@ impl<'a> Resolver<'a> {
                         component.name,
                         unlisted.join(", ")
                     ),
+                    unconnected_input: None,
                 });
             }
             for output in &outputs {
@@ -641,6 +642,7 @@ impl<'a> Resolver<'a> {
                     self.warnings.push(SystemWarning {
                         location: location.clone(),
                         message,
+                        unconnected_input: None,
                     });
                 }
             }
@@ -733,13 +735,12 @@ impl<'a> Resolver<'a> {
                 .components
                 .iter()
                 .enumerate()
-                .filter(|(_, c)| {
-                    name.len() > c.name.len() + 1
-                        && name.starts_with(c.name.as_str())
-                        && name.as_bytes()[c.name.len()] == b'.'
+                .filter_map(|(i, c)| {
+                    let variable = name.strip_prefix(c.name.as_str())?.strip_prefix('.')?;
+                    (!variable.is_empty()).then_some((i, c.name.len(), variable))
                 })
-                .max_by_key(|(_, c)| c.name.len())
-                .map(|(i, c)| (i, name[c.name.len() + 1..].to_string()));
+                .max_by_key(|&(_, length, _)| length)
+                .map(|(i, _, variable)| (i, variable.to_string()));
             match target {
                 Some((c, variable)) => {
                     self.bind(c, &variable, &parameter.value, &parameter.location)?;
@@ -749,6 +750,7 @@ impl<'a> Resolver<'a> {
                     message: format!(
                         "parameter '{name}' names no system input nor component variable: ignored"
                     ),
+                    unconnected_input: None,
                 }),
             }
         }
@@ -770,6 +772,7 @@ impl<'a> Resolver<'a> {
                     "parameter '{name}' matches no variable of '{}': ignored",
                     self.components[component].name
                 ),
+                unconnected_input: None,
             });
             return Ok(());
         };
@@ -801,6 +804,7 @@ impl<'a> Resolver<'a> {
                         "input '{}.{}' is not connected: it keeps its start value {start}",
                         component.name, input.name
                     ),
+                    unconnected_input: Some(format!("{}.{}", component.name, input.name)),
                 });
             }
         }
@@ -812,6 +816,7 @@ impl<'a> Resolver<'a> {
                 self.warnings.push(SystemWarning {
                     location: input.location.clone(),
                     message: format!("system input '{}' is not connected to anything", input.name),
+                    unconnected_input: None,
                 });
             }
         }

@@ -1,6 +1,7 @@
 //! The SSP reader and resolver: the bundled CE150 system, malformed systems (each error with its
 //! line), parameter sets, `.ssp` archives and locating FMUs.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(clippy::panic_in_result_fn)] // tests: a panic is a failed test, slices index known ASCII
 
 mod system_support;
 
@@ -51,15 +52,40 @@ fn bundled_ce150_system_parses_and_resolves() {
         description.components[1].source.as_deref(),
         Some("resources/FISC.fmu")
     );
-    // 9 states + 2 actuators + 6 references + 2 disturbances + 2 system outputs.
-    assert_eq!(description.connections.len(), 21);
+    // 9 states + 2 actuators, all between the two components (ecos loads nothing else); the
+    // references and disturbances are open inputs, fed by name.
+    assert_eq!(description.connections.len(), 11);
+    assert!(description.connectors.is_empty());
+    assert!(
+        description
+            .connections
+            .iter()
+            .all(|c| c.start.element.is_some() && c.end.element.is_some())
+    );
     let experiment = description.default_experiment.clone().unwrap();
     assert_eq!(experiment.start_time, Some(0.0));
     assert_eq!(experiment.stop_time, Some(50.0));
     assert_eq!(experiment.step_size, Some(0.001));
 
     let system = resolve_ce150(&bundled_ssd()).unwrap();
-    assert!(system.warnings.is_empty(), "{:?}", system.warnings);
+    let open: Vec<&str> = system
+        .warnings
+        .iter()
+        .map(|w| w.unconnected_input.as_deref().unwrap_or(&w.message))
+        .collect();
+    assert_eq!(
+        open,
+        [
+            "plant.d_psi",
+            "plant.d_phi",
+            "controller.psi_ref",
+            "controller.dpsi_ref",
+            "controller.ddpsi_ref",
+            "controller.phi_ref",
+            "controller.dphi_ref",
+            "controller.ddphi_ref"
+        ]
+    );
     // The plant has no feedthrough, so it is evaluated first (docs/model.md section 6).
     assert_eq!(system.order, vec![0, 1]);
     assert!(!system.components[0].has_feedthrough());
@@ -87,43 +113,10 @@ fn bundled_ce150_system_parses_and_resolves() {
         system.source_name(system.connection_into(plant, u1).unwrap().source),
         "controller.u1"
     );
-    // System inputs feed the references and disturbances.
-    let inputs: Vec<&str> = system
-        .system_inputs
-        .iter()
-        .map(|i| i.name.as_str())
-        .collect();
-    assert_eq!(
-        inputs,
-        [
-            "psi_ref",
-            "dpsi_ref",
-            "ddpsi_ref",
-            "phi_ref",
-            "dphi_ref",
-            "ddphi_ref",
-            "d_psi",
-            "d_phi"
-        ]
-    );
+    // No system connectors: the references and disturbances are not connected.
+    assert!(system.system_inputs.is_empty() && system.system_outputs.is_empty());
     let d_phi = system.components[plant].input_index("d_phi").unwrap();
-    assert_eq!(
-        system.connection_into(plant, d_phi).unwrap().source,
-        Source::SystemInput(7)
-    );
-    assert_eq!(system.system_inputs[0].start, Some(Value::Real(0.0)));
-    let outputs: Vec<(String, String)> = system
-        .system_outputs
-        .iter()
-        .map(|o| (o.name.clone(), system.source_name(o.source)))
-        .collect();
-    assert_eq!(
-        outputs,
-        [
-            ("psi".to_string(), "plant.psi".to_string()),
-            ("phi".to_string(), "plant.phi".to_string())
-        ]
-    );
+    assert!(system.connection_into(plant, d_phi).is_none());
 }
 
 /// A two-component system in the shape of the CE150 one, with replaceable pieces.

@@ -91,7 +91,12 @@ fn unit_mismatch(error: &SystemError) -> (&str, &str, &str, &str) {
             from_unit,
             to,
             to_unit,
-        } => (from.as_str(), from_unit.as_str(), to.as_str(), to_unit.as_str()),
+        } => (
+            from.as_str(),
+            from_unit.as_str(),
+            to.as_str(),
+            to_unit.as_str(),
+        ),
         other => panic!("expected a unit mismatch, got {other:?} ({error})"),
     }
 }

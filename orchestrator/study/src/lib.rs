@@ -7,6 +7,7 @@
 //! - [`run`]: one scenario flown by one controller, with its metrics;
 //! - [`metrics`]: the per-axis metrics (section 9);
 //! - [`plot`]: the figure of one run, and the overlay of several.
+#![forbid(unsafe_code)]
 use std::fmt;
 
 pub mod layout;

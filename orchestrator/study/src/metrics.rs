@@ -172,6 +172,57 @@ pub fn json(scenario: &str, settings: &[(&str, String)], metrics: &[AxisMetrics]
     out
 }
 
+/// The metrics of several runs as one table: a row per run and axis.
+pub fn comparison_table(runs: &[(&str, &[AxisMetrics])]) -> String {
+    let width = runs
+        .iter()
+        .map(|(label, _)| label.len())
+        .max()
+        .unwrap_or(0)
+        .max("controller".len());
+    let mut out = String::new();
+    for (i, line) in table(&[]).lines().enumerate() {
+        if i == 0 {
+            let _ = writeln!(out, "{:<width$} {line}", "controller");
+        }
+    }
+    for (label, axes) in runs {
+        for line in table(axes).lines().skip(1) {
+            let _ = writeln!(out, "{label:<width$} {line}");
+        }
+    }
+    out
+}
+
+/// The metrics of several runs as JSON: `{"scenario": ..., settings..., "runs": [{"controller":
+/// ..., "axes": {...}}]}`.
+pub fn comparison_json(
+    scenario: &str,
+    settings: &[(&str, String)],
+    runs: &[(&str, &[AxisMetrics])],
+) -> String {
+    let quote = |s: &str| format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""));
+    let mut out = format!("{{\n  \"scenario\": {},\n", quote(scenario));
+    for (key, value) in settings {
+        let _ = writeln!(out, "  {}: {},", quote(key), quote(value));
+    }
+    out.push_str("  \"runs\": [\n");
+    for (i, (label, axes)) in runs.iter().enumerate() {
+        // One run's object is the single-run JSON with the controller as its "scenario" key
+        // renamed, indented one level.
+        let single = json(scenario, &[("controller", label.to_string())], axes);
+        let body: Vec<String> = single
+            .lines()
+            .filter(|l| !l.trim_start().starts_with("\"scenario\""))
+            .map(|l| format!("    {l}"))
+            .collect();
+        out.push_str(&body.join("\n"));
+        out.push_str(if i + 1 < runs.len() { ",\n" } else { "\n" });
+    }
+    out.push_str("  ]\n}\n");
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -258,55 +309,4 @@ mod tests {
         assert!(text.contains("\"settling_time_s\": null"));
         assert!(text.contains("\"preset\": \"paper\""));
     }
-}
-
-/// The metrics of several runs as one table: a row per run and axis.
-pub fn comparison_table(runs: &[(&str, &[AxisMetrics])]) -> String {
-    let width = runs
-        .iter()
-        .map(|(label, _)| label.len())
-        .max()
-        .unwrap_or(0)
-        .max("controller".len());
-    let mut out = String::new();
-    for (i, line) in table(&[]).lines().enumerate() {
-        if i == 0 {
-            let _ = writeln!(out, "{:<width$} {line}", "controller");
-        }
-    }
-    for (label, axes) in runs {
-        for line in table(axes).lines().skip(1) {
-            let _ = writeln!(out, "{label:<width$} {line}");
-        }
-    }
-    out
-}
-
-/// The metrics of several runs as JSON: `{"scenario": ..., settings..., "runs": [{"controller":
-/// ..., "axes": {...}}]}`.
-pub fn comparison_json(
-    scenario: &str,
-    settings: &[(&str, String)],
-    runs: &[(&str, &[AxisMetrics])],
-) -> String {
-    let quote = |s: &str| format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""));
-    let mut out = format!("{{\n  \"scenario\": {},\n", quote(scenario));
-    for (key, value) in settings {
-        let _ = writeln!(out, "  {}: {},", quote(key), quote(value));
-    }
-    out.push_str("  \"runs\": [\n");
-    for (i, (label, axes)) in runs.iter().enumerate() {
-        // One run's object is the single-run JSON with the controller as its "scenario" key
-        // renamed, indented one level.
-        let single = json(scenario, &[("controller", label.to_string())], axes);
-        let body: Vec<String> = single
-            .lines()
-            .filter(|l| !l.trim_start().starts_with("\"scenario\""))
-            .map(|l| format!("    {l}"))
-            .collect();
-        out.push_str(&body.join("\n"));
-        out.push_str(if i + 1 < runs.len() { ",\n" } else { "\n" });
-    }
-    out.push_str("  ]\n}\n");
-    out
 }

@@ -114,11 +114,14 @@ pub fn write_png(
     Ok(())
 }
 
+/// A run's columns by name.
+pub type ColumnLookup<'a> = Box<dyn Fn(&str) -> Option<&'a [f64]> + 'a>;
+
 /// One run of an overlay: its legend label, its axes and its columns.
 pub struct OverlayRun<'a> {
     pub label: &'a str,
     pub axes: &'a [AxisLayout],
-    pub columns: Box<dyn Fn(&str) -> Option<&'a [f64]> + 'a>,
+    pub columns: ColumnLookup<'a>,
 }
 
 /// Writes the overlay of `runs` to `path` (PNG): per axis of the first run, a panel of every
@@ -148,10 +151,10 @@ pub fn write_overlay_png(path: &Path, title: &str, runs: &[OverlayRun<'_>]) -> R
             };
             // (legend, values, the run's index for its colour; None for the dashed reference)
             let mut series: Vec<(String, &[f64], Option<usize>)> = Vec::new();
-            if *what == "output" {
-                if let Some(values) = (first.columns)(&axis.reference) {
-                    series.push((format!("{} reference", axis.name), values, None));
-                }
+            if *what == "output"
+                && let Some(values) = (first.columns)(&axis.reference)
+            {
+                series.push((format!("{} reference", axis.name), values, None));
             }
             for (r, run) in runs.iter().enumerate() {
                 let Some(own) = run.axes.iter().find(|a| a.name == axis.name) else {

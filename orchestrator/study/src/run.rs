@@ -260,7 +260,10 @@ pub fn prepare(
     Ok((open, layout, system_file, variant.map(|v| v.name)))
 }
 
-/// The signals of a scenario on `open`'s system inputs; an input file may replace some.
+/// The signals of a scenario on `open`'s open inputs: every system input and every component
+/// input that no connection feeds, by its name (`psi_ref` drives a system input `psi_ref` or an
+/// unconnected `controller.psi_ref`; an input the scenario does not drive is held at 0). An
+/// input file's columns (`NAME` or `component.NAME`) replace some.
 pub fn scenario_signals(
     open: &OpenSystem,
     scenario: &Scenario,
@@ -275,6 +278,15 @@ pub fn scenario_signals(
                 input.name.clone(),
                 Signal::function(scenario.signal(&input.name)),
             );
+        }
+    }
+    let system = &open.system;
+    for (c, component) in system.components.iter().enumerate() {
+        for (p, input) in component.inputs.iter().enumerate() {
+            let name = format!("{}.{}", component.name, input.name);
+            if system.connection_into(c, p).is_none() && !from_file.contains(&name) {
+                signals.insert(name, Signal::function(scenario.signal(&input.name)));
+            }
         }
     }
     Ok(signals)

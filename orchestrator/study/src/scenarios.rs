@@ -1,5 +1,5 @@
 //! The five scenarios of the paper's Figs. 6-9 (docs/model.md section 8), as signals on the
-//! bundled system's input connectors.
+//! bundled system's open inputs (the references and disturbances), by name.
 //!
 //! Every scenario runs 0..50 s. References come with their exact derivatives (the controller's
 //! `velocity_reference` option uses them); a square wave's derivatives are zero between its jumps.
@@ -9,13 +9,13 @@ use std::f64::consts::PI;
 /// A signal: a function of time.
 pub type SignalFn = fn(f64) -> f64;
 
-/// A built-in experiment: the system input connectors it drives, each with its signal.
+/// A built-in experiment: the inputs it drives (by name), each with its signal.
 #[derive(Clone, Copy, Debug)]
 pub struct Scenario {
     pub name: &'static str,
     pub description: &'static str,
     pub stop_time: f64,
-    /// `(system input connector, signal)`; connectors not listed stay at their start value 0.
+    /// `(input name, signal)`; open inputs not listed are held at 0.
     pub signals: &'static [(&'static str, SignalFn)],
     /// The step each axis is asked to make (for overshoot, rise and settling time), or `None`
     /// when the reference is not a single step.
@@ -23,7 +23,7 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// The signal of connector `name` (constant 0 if this scenario does not drive it).
+    /// The signal of input `name` (constant 0 if this scenario does not drive it).
     pub fn signal(&self, name: &str) -> SignalFn {
         self.signals
             .iter()
@@ -31,7 +31,7 @@ impl Scenario {
             .map_or(zero, |(_, f)| *f)
     }
 
-    /// The value of connector `name` at `t`.
+    /// The value of input `name` at `t`.
     pub fn value(&self, name: &str, t: f64) -> f64 {
         self.signal(name)(t)
     }

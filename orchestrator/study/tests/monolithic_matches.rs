@@ -27,7 +27,8 @@ use ssp_system::{Location, bind_value, read_ssv};
 
 /// What `orchestrator scenario NAME --preset PRESET --step-size h` runs: the bundled system
 /// with the preset's `.ssv` from FISC.fmu's resources bound on the controller, the scenario's
-/// signals on every system input, Gauss-Seidel.
+/// signals on every open input (the references and disturbances, which no connection feeds),
+/// Gauss-Seidel.
 fn orchestrator_run(scenario: &str, preset: &str, step_size: f64) -> Option<Results> {
     let (mut system, fmus) = packaged::packaged_system()?;
     let controller = system.component_index("controller").unwrap();
@@ -50,11 +51,15 @@ fn orchestrator_run(scenario: &str, preset: &str, step_size: f64) -> Option<Resu
     }
     let scenario = scenarios::scenario(scenario).unwrap();
     let mut signals = Signals::new();
-    for input in &system.system_inputs {
-        signals.insert(
-            input.name.clone(),
-            Signal::function(scenario.signal(&input.name)),
-        );
+    for (c, component) in system.components.iter().enumerate() {
+        for (p, input) in component.inputs.iter().enumerate() {
+            if system.connection_into(c, p).is_none() {
+                signals.insert(
+                    format!("{}.{}", component.name, input.name),
+                    Signal::function(scenario.signal(&input.name)),
+                );
+            }
+        }
     }
     let units: Vec<Instance> = fmus
         .iter()

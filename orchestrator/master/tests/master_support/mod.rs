@@ -2,6 +2,7 @@
 //! closed-loop discrete solutions the tests compute by hand, plus discrete-valued units. Every
 //! call is logged, so the tests can check the call sequence.
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(clippy::panic_in_result_fn)] // tests: a panic is a failed test, slices index known ASCII
 
 use std::sync::{Arc, Mutex};
 

@@ -1,5 +1,6 @@
 //! Model descriptions built in code, for the system and master tests (no FMU needed).
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(clippy::string_slice)] // tests: a panic is a failed test, slices index known ASCII
 
 use model_description::{
     Causality, EnumerationItem, Initial, ModelDescription, ModelStructure, ScalarVariable,
