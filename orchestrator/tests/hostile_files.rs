@@ -522,6 +522,17 @@ fn a_real_fmu_with_a_duplicate_name_runs_only_with_no_check() {
     args.extend(study);
     let message = refused(&args, "scenario duplicate");
     assert_mentions(&message, &["CE150.fmu", "x[1]"]);
+    let mut args = vec!["compare", "step", "--controller", "fisc"];
+    args.extend(study);
+    let message = refused(&args, "compare duplicate");
+    assert_mentions(&message, &["CE150.fmu", "x[1]"]);
+    // --no-check gets the study commands past the check; the resolver then meets the second
+    // x[1] (a local), which the system connects as the plant's output.
+    let mut args = vec!["scenario", "step", "--no-check"];
+    args.extend(study);
+    let message = refused(&args, "scenario --no-check");
+    assert!(!message.contains("breaks FMI 2.0's rules"), "{message}");
+    assert_mentions(&message, &["plant.x[1]", "causality=\"local\""]);
 
     // --no-check: the same numbers as the FMU it was copied from.
     let run_to = |fmu: &Path, csv: &Path| {
