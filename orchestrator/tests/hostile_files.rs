@@ -306,6 +306,44 @@ fn a_fifo_as_a_component_fmu_or_parameter_file_is_refused() {
     assert_mentions(&message, &["values.ssv", "FIFO"]);
 }
 
+#[test]
+fn an_extracted_fmu_directory_is_simulated_in_place() {
+    let Some(ce150) = packaged("CE150.fmu", "an_extracted_fmu_directory") else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let extracted = dir.path().join("CE150");
+    zip::ZipArchive::new(std::fs::File::open(&ce150).unwrap())
+        .unwrap()
+        .extract(&extracted)
+        .unwrap();
+    let run_to = |fmu: &Path, csv: &Path| {
+        let tmp = TempRoot::new();
+        let args = [
+            "-q",
+            "simulate",
+            text(fmu),
+            "--stop-time",
+            "0.1",
+            "--output-file",
+            text(csv),
+        ];
+        let output = wait(spawn(&args, &tmp), "simulate");
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        // Nothing is left behind either way.
+        assert_eq!(tmp.leftovers().len(), 0);
+        std::fs::read_to_string(csv).unwrap()
+    };
+    let from_dir = run_to(&extracted, &dir.path().join("dir.csv"));
+    let from_archive = run_to(&ce150, &dir.path().join("archive.csv"));
+    assert!(from_dir.lines().count() > 10);
+    assert_eq!(from_dir, from_archive);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Item 6: signals
 

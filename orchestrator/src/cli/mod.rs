@@ -93,7 +93,7 @@ pub struct RunOutputs {
 
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
-    /// The .fmu file.
+    /// The .fmu file (or an extracted FMU's folder).
     pub fmu: PathBuf,
     #[arg(long)]
     pub start_time: Option<f64>,

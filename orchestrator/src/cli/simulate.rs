@@ -16,7 +16,13 @@ pub fn simulate(args: &SimulateArgs, quiet: bool) -> CliResult {
     let options = FmuOptions {
         check_model_description: !args.outputs.no_check,
     };
-    let fmu = Fmu::open_with(&args.fmu, options)?;
+    // An extracted FMU (a directory) is used in place, like FMPy's simulate_fmu does; anything
+    // else must be a regular file (the archive reader refuses FIFOs and devices).
+    let fmu = if fmi_import::archive::is_directory(&args.fmu) {
+        Fmu::open_dir_with(&args.fmu, options)?
+    } else {
+        Fmu::open_with(&args.fmu, options)?
+    };
     let md = fmu.model_description();
     let name = fmu.model_identifier().to_string();
     let experiment = md.default_experiment.clone().unwrap_or_default();
