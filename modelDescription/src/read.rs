@@ -931,6 +931,8 @@ fn read_unknown(node: &Node) -> Result<Unknown, ReadError> {
 }
 
 #[cfg(test)]
+// The tests read this file's own source by byte offsets of ASCII markers.
+#[allow(clippy::unwrap_used, clippy::string_slice)]
 mod tests {
     use super::*;
 

@@ -4,7 +4,12 @@
 //!
 //! These need the packaged FMUs and systems (`cargo xtask fmus`); without them they print a
 //! note, unless ORCHESTRATOR_REQUIRE_FMUS is set (as `cargo xtask test` does), then they fail.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::string_slice
+)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
