@@ -513,7 +513,11 @@ fn figures_are_png_or_svg_by_extension() {
         "svg plot",
     );
     let svg = std::fs::read_to_string(dir.path().join("run.svg")).unwrap();
-    assert!(svg.starts_with("<svg"), "{}", &svg[..80.min(svg.len())]);
+    assert!(
+        svg.starts_with("<svg"),
+        "{}",
+        svg.chars().take(80).collect::<String>()
+    );
     // The disturbance panel shows when a disturbance acts, the estimates with their Jacobian.
     assert!(svg.contains("(g) disturbances d(t)"));
     assert!(svg.contains("a_v25") && svg.contains("Jacobian"));
@@ -551,7 +555,7 @@ fn report_writes_one_self_contained_page() {
     // Six claims, each with a verdict; what the runs show: the sign law chatters thousands of
     // times more, and the paper preset does not survive the square wave.
     let claims = html.split("id=\"claims-table\"").nth(1).unwrap();
-    let claims = &claims[..claims.find("</table>").unwrap()];
+    let claims = claims.split("</table>").next().unwrap();
     let verdicts = ["supported", "not-supported", "not-measured"];
     let rows = verdicts
         .iter()

@@ -4,7 +4,12 @@
 //!
 //! These need the packaged FMUs and systems (`cargo xtask fmus`); without them they print a
 //! note, unless ORCHESTRATOR_REQUIRE_FMUS is set (as `cargo xtask test` does), then they fail.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::string_slice
+)]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -200,6 +205,10 @@ fn a_row_equals_the_single_scenario_run_with_its_values() {
             ("psi", "steady_state_error_rad", "steady_state_error"),
             ("phi", "control_tv_per_s", "control_tv_per_second"),
             ("phi", "rise_time_s", "rise_time"),
+            // w8's metrics: the limit fractions against the limits the run starts with.
+            ("psi", "max_abs_error_rad", "max_abs_error"),
+            ("phi", "at_limit_fraction", "at_limit_fraction"),
+            ("psi", "at_upper_limit_fraction", "at_upper_limit_fraction"),
         ] {
             let block = &json[json.find(&format!("\"{axis}\": {{")).unwrap()..];
             let start = block.find(&format!("\"{key}\": ")).unwrap() + key.len() + 4;

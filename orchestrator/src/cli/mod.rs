@@ -116,11 +116,15 @@ pub struct RunOutputs {
     /// true). Default: each FMU's DefaultExperiment tolerance, else none (as FMPy).
     #[arg(long)]
     pub relative_tolerance: Option<f64>,
+    /// Run FMUs whose model description breaks FMI 2.0's rules (as `orchestrator info` lists
+    /// them); by default they are refused (FMPy's `validate=False`).
+    #[arg(long)]
+    pub no_check: bool,
 }
 
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
-    /// The .fmu file.
+    /// The .fmu file (or an extracted FMU's folder).
     pub fmu: PathBuf,
     #[arg(long)]
     pub start_time: Option<f64>,

@@ -37,6 +37,7 @@ pub fn request(scenario: &'static Scenario, study: &StudyArgs, a: &SystemArgs) -
         log_fmi_calls: a.outputs.log_fmi_calls,
         relative_tolerance: a.outputs.relative_tolerance,
         output_variables: a.outputs.output_variables.clone(),
+        check_model_descriptions: !a.outputs.no_check,
         ..StudyRequest::new(scenario)
     }
 }

@@ -210,6 +210,7 @@ impl<'a> Resolver<'a> {
                         component.name,
                         unlisted.join(", ")
                     ),
+                    unconnected_input: None,
                 });
             }
             for output in &outputs {
@@ -264,6 +265,20 @@ impl<'a> Resolver<'a> {
                             connector: format!("{}.{}", component.name, connector.name),
                             kind: connector.kind.as_str().to_string(),
                             causality: causality_name(variable.causality).to_string(),
+                        },
+                    ));
+                }
+                let md = self.models[c];
+                if let (Some(declared), Some(actual)) = (&connector.unit, variable.unit(md))
+                    && declared != actual
+                {
+                    return Err(SystemError::new(
+                        location,
+                        SystemErrorKind::UnitMismatch {
+                            from: format!("connector {}.{}", component.name, connector.name),
+                            from_unit: declared.clone(),
+                            to: format!("FMU variable {}", variable.name),
+                            to_unit: actual.to_string(),
                         },
                     ));
                 }
@@ -390,6 +405,7 @@ impl<'a> Resolver<'a> {
                 }
                 _ => {}
             }
+            self.check_units(source, sink, &location)?;
             if let Some(t @ BaseType::String) = source_type.or(sink_type) {
                 return Err(SystemError::new(
                     location,
@@ -568,6 +584,72 @@ impl<'a> Resolver<'a> {
         ))
     }
 
+    /// The declared unit of an end: the FMU variable's (its own or its declaredType's), or the
+    /// system connector's `unit` attribute.
+    fn end_unit(&self, end: End) -> Option<&'a str> {
+        match end {
+            End::Variable {
+                component,
+                variable,
+            } => {
+                let md = self.models[component];
+                md.model_variables[variable].unit(md)
+            }
+            End::System(index) => self.description.connectors[index].unit.as_deref(),
+        }
+    }
+
+    /// Refuses a connection whose ends declare different units; warns about a unit that is
+    /// defined neither in the FMU's UnitDefinitions nor in the SSD's Units.
+    fn check_units(
+        &mut self,
+        source: End,
+        sink: End,
+        location: &Location,
+    ) -> Result<(), SystemError> {
+        let (from_unit, to_unit) = (self.end_unit(source), self.end_unit(sink));
+        if let (Some(from_unit), Some(to_unit)) = (from_unit, to_unit)
+            && from_unit != to_unit
+        {
+            return Err(SystemError::new(
+                location.clone(),
+                SystemErrorKind::UnitMismatch {
+                    from: self.end_name(source),
+                    from_unit: from_unit.to_string(),
+                    to: self.end_name(sink),
+                    to_unit: to_unit.to_string(),
+                },
+            ));
+        }
+        for (end, unit) in [(source, from_unit), (sink, to_unit)] {
+            let Some(unit) = unit else { continue };
+            let defined_in_ssd = self.description.units.iter().any(|u| u == unit);
+            let defined_in_fmu = match end {
+                End::Variable { component, .. } => self.models[component].unit(unit).is_some(),
+                End::System(_) => false,
+            };
+            if !defined_in_ssd && !defined_in_fmu {
+                let message = format!(
+                    "unit \"{unit}\" of '{}' is defined neither in {} nor in the SSD's \
+                     <ssd:Units>: it is compared by name only",
+                    self.end_name(end),
+                    match end {
+                        End::Variable { .. } => "the model description's <UnitDefinitions>",
+                        End::System(_) => "a model description",
+                    }
+                );
+                if !self.warnings.iter().any(|w| w.message == message) {
+                    self.warnings.push(SystemWarning {
+                        location: location.clone(),
+                        message,
+                        unconnected_input: None,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn end_type(&self, end: End, system_types: &[Option<BaseType>]) -> Option<BaseType> {
         match end {
             End::Variable {
@@ -653,13 +735,12 @@ impl<'a> Resolver<'a> {
                 .components
                 .iter()
                 .enumerate()
-                .filter(|(_, c)| {
-                    name.len() > c.name.len() + 1
-                        && name.starts_with(c.name.as_str())
-                        && name.as_bytes()[c.name.len()] == b'.'
+                .filter_map(|(i, c)| {
+                    let variable = name.strip_prefix(c.name.as_str())?.strip_prefix('.')?;
+                    (!variable.is_empty()).then_some((i, c.name.len(), variable))
                 })
-                .max_by_key(|(_, c)| c.name.len())
-                .map(|(i, c)| (i, name[c.name.len() + 1..].to_string()));
+                .max_by_key(|&(_, length, _)| length)
+                .map(|(i, _, variable)| (i, variable.to_string()));
             match target {
                 Some((c, variable)) => {
                     self.bind(c, &variable, &parameter.value, &parameter.location)?;
@@ -669,6 +750,7 @@ impl<'a> Resolver<'a> {
                     message: format!(
                         "parameter '{name}' names no system input nor component variable: ignored"
                     ),
+                    unconnected_input: None,
                 }),
             }
         }
@@ -690,6 +772,7 @@ impl<'a> Resolver<'a> {
                     "parameter '{name}' matches no variable of '{}': ignored",
                     self.components[component].name
                 ),
+                unconnected_input: None,
             });
             return Ok(());
         };
@@ -721,6 +804,7 @@ impl<'a> Resolver<'a> {
                         "input '{}.{}' is not connected: it keeps its start value {start}",
                         component.name, input.name
                     ),
+                    unconnected_input: Some(format!("{}.{}", component.name, input.name)),
                 });
             }
         }
@@ -732,6 +816,7 @@ impl<'a> Resolver<'a> {
                 self.warnings.push(SystemWarning {
                     location: input.location.clone(),
                     message: format!("system input '{}' is not connected to anything", input.name),
+                    unconnected_input: None,
                 });
             }
         }
@@ -789,6 +874,7 @@ impl ResolvedSystem {
             connections: Vec::new(),
             parameter_bindings: Vec::new(),
             default_experiment: None,
+            units: Vec::new(),
             annotations: Vec::new(),
         };
         let mut system = resolve(&description, &[model_description])?;

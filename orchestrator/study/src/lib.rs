@@ -8,6 +8,7 @@
 //! - [`metrics`]: the per-axis metrics (section 9);
 //! - [`plot`]: the figure of one run, and the overlay of several;
 //! - [`report`]: the whole study as one HTML page, with the paper's claims checked.
+#![forbid(unsafe_code)]
 use std::fmt;
 
 pub mod layout;

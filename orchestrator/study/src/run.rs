@@ -8,7 +8,7 @@ use std::str::FromStr;
 
 use cosim_master::session::{self, OpenSystem, RunObserver, RunOptions, SystemRun};
 use cosim_master::{Algorithm, Recording, Retain, Signal, Signals};
-use fmi_import::Fmu;
+use fmi_import::{Fmu, FmuOptions};
 use ssp_system::{Location, ParameterValue, ResolvedSystem, read_ssv};
 
 use crate::StudyError;
@@ -96,6 +96,8 @@ pub struct StudyRequest {
     /// Keep every recorded column in memory, with those the study reads added to the recording
     /// (what `compare` writes its CSV from), instead of keeping only those the study reads.
     pub keep_recorded: bool,
+    /// Refuse FMUs whose model description fails FMI 2.0's checks (off: `--no-check`).
+    pub check_model_descriptions: bool,
 }
 
 impl StudyRequest {
@@ -117,6 +119,7 @@ impl StudyRequest {
             relative_tolerance: None,
             output_variables: Vec::new(),
             keep_recorded: false,
+            check_model_descriptions: true,
         }
     }
 
@@ -382,7 +385,10 @@ pub fn prepare(
         &request.fmu_overrides,
         locate::search_path(&request.search_dirs),
     )?;
-    let mut open = OpenSystem::open(&system_file, &locator)?;
+    let options = FmuOptions {
+        check_model_description: request.check_model_descriptions,
+    };
+    let mut open = OpenSystem::open_with(&system_file, &locator, options)?;
     let description = &open
         .loaded
         .as_ref()
@@ -403,7 +409,10 @@ pub fn prepare(
     Ok((open, layout, system_file, variant.map(|v| v.name)))
 }
 
-/// The signals of a scenario on `open`'s system inputs; an input file may replace some.
+/// The signals of a scenario on `open`'s open inputs: every system input and every component
+/// input that no connection feeds, by its name (`psi_ref` drives a system input `psi_ref` or an
+/// unconnected `controller.psi_ref`; an input the scenario does not drive is held at 0). An
+/// input file's columns (`NAME` or `component.NAME`) replace some.
 pub fn scenario_signals(
     open: &OpenSystem,
     scenario: &Scenario,
@@ -418,6 +427,15 @@ pub fn scenario_signals(
                 input.name.clone(),
                 Signal::function(scenario.signal(&input.name)),
             );
+        }
+    }
+    let system = &open.system;
+    for (c, component) in system.components.iter().enumerate() {
+        for (p, input) in component.inputs.iter().enumerate() {
+            let name = format!("{}.{}", component.name, input.name);
+            if system.connection_into(c, p).is_none() && !from_file.contains(&name) {
+                signals.insert(name, Signal::function(scenario.signal(&input.name)));
+            }
         }
     }
     Ok(signals)
