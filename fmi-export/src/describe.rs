@@ -273,6 +273,7 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
             source_files: Vec::new(),
         }),
         has_model_exchange: false,
+        model_exchange: None,
         unit_definitions: d
             .units
             .iter()

@@ -259,6 +259,62 @@ pub type fmi2GetBooleanStatusTYPE = unsafe extern "C" fn(
 pub type fmi2GetStringStatusTYPE =
     unsafe extern "C" fn(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status;
 
+/// `fmi2EventInfo`: what `fmi2NewDiscreteStates` reports (Model Exchange).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct fmi2EventInfo {
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    pub terminateSimulation: fmi2Boolean,
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    pub nextEventTimeDefined: fmi2Boolean,
+    pub nextEventTime: fmi2Real,
+}
+
+// Model Exchange function types (fmi2FunctionTypes.h, "Types for Functions for FMI2 for Model
+// Exchange").
+
+pub type fmi2EnterEventModeTYPE = unsafe extern "C" fn(c: fmi2Component) -> fmi2Status;
+pub type fmi2NewDiscreteStatesTYPE =
+    unsafe extern "C" fn(c: fmi2Component, fmi2eventInfo: *mut fmi2EventInfo) -> fmi2Status;
+pub type fmi2EnterContinuousTimeModeTYPE = unsafe extern "C" fn(c: fmi2Component) -> fmi2Status;
+pub type fmi2CompletedIntegratorStepTYPE = unsafe extern "C" fn(
+    c: fmi2Component,
+    noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    enterEventMode: *mut fmi2Boolean,
+    terminateSimulation: *mut fmi2Boolean,
+) -> fmi2Status;
+pub type fmi2SetTimeTYPE = unsafe extern "C" fn(c: fmi2Component, time: fmi2Real) -> fmi2Status;
+pub type fmi2SetContinuousStatesTYPE =
+    unsafe extern "C" fn(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status;
+pub type fmi2GetDerivativesTYPE =
+    unsafe extern "C" fn(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status;
+pub type fmi2GetEventIndicatorsTYPE =
+    unsafe extern "C" fn(c: fmi2Component, eventIndicators: *mut fmi2Real, ni: usize) -> fmi2Status;
+pub type fmi2GetContinuousStatesTYPE =
+    unsafe extern "C" fn(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status;
+pub type fmi2GetNominalsOfContinuousStatesTYPE =
+    unsafe extern "C" fn(c: fmi2Component, x_nominal: *mut fmi2Real, nx: usize) -> fmi2Status;
+
+/// The number of functions both interfaces share: the first entries of
+/// [`CO_SIMULATION_FUNCTION_NAMES`] (`fmi2GetTypesPlatform` .. `fmi2GetDirectionalDerivative`).
+pub const COMMON_FUNCTION_COUNT: usize = 25;
+
+/// The functions a Model Exchange FMU exports beyond the common ones
+/// (`CO_SIMULATION_FUNCTION_NAMES[..COMMON_FUNCTION_COUNT]`), in the order of `fmi2Functions.h`.
+pub const MODEL_EXCHANGE_FUNCTION_NAMES: [&str; 10] = [
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+];
+
 /// The names of every function a Co-Simulation FMU exports, in the order of the standard's
 /// `fmi2Functions.h`. The importer resolves each one; a missing one is an error naming it.
 pub const CO_SIMULATION_FUNCTION_NAMES: [&str; 34] = [
@@ -351,5 +407,21 @@ mod tests {
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), CO_SIMULATION_FUNCTION_NAMES.len());
+        let mut all: Vec<&str> = CO_SIMULATION_FUNCTION_NAMES.to_vec();
+        all.extend(MODEL_EXCHANGE_FUNCTION_NAMES);
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), 44);
+        assert_eq!(
+            CO_SIMULATION_FUNCTION_NAMES[COMMON_FUNCTION_COUNT - 1],
+            "fmi2GetDirectionalDerivative"
+        );
+    }
+
+    #[test]
+    fn event_info_layout_matches_c() {
+        // Five ints then a double: 20 bytes, padded to 24 before the 8-aligned double.
+        assert_eq!(size_of::<fmi2EventInfo>(), 24 + size_of::<fmi2Real>());
+        assert_eq!(std::mem::offset_of!(fmi2EventInfo, nextEventTime), 24);
     }
 }

@@ -333,7 +333,7 @@ impl Checker<'_> {
             );
         }
         match &model.co_simulation {
-            None if !model.has_model_exchange => {
+            None if !model.has_model_exchange && model.model_exchange.is_none() => {
                 self.report(Rule::NoInterface, here, "neither <CoSimulation> nor <ModelExchange>");
             }
             Some(co_simulation) if !is_c_identifier(&co_simulation.model_identifier) => self.report(
@@ -345,6 +345,18 @@ impl Checker<'_> {
                 ),
             ),
             _ => {}
+        }
+        if let Some(model_exchange) = &model.model_exchange
+            && !is_c_identifier(&model_exchange.model_identifier)
+        {
+            self.report(
+                    Rule::ModelIdentifier,
+                    "ModelExchange",
+                    format!(
+                        "modelIdentifier \"{}\" is not a C identifier (letters, digits, underscores; not starting with a digit)",
+                        model_exchange.model_identifier
+                    ),
+                );
         }
     }
 

@@ -403,6 +403,10 @@ fn read_model_description(root: &Node) -> Result<ModelDescription, ReadError> {
             .map(read_co_simulation)
             .transpose()?,
         has_model_exchange: root.child("ModelExchange").is_some(),
+        model_exchange: root
+            .child("ModelExchange")
+            .map(read_model_exchange)
+            .transpose()?,
         unit_definitions: match root.child("UnitDefinitions") {
             Some(units) => units
                 .children_named("Unit")
@@ -466,6 +470,20 @@ fn read_co_simulation(node: &Node) -> Result<CoSimulation, ReadError> {
                 .collect::<Result<_, _>>()?,
             None => Vec::new(),
         },
+    })
+}
+
+fn read_model_exchange(node: &Node) -> Result<ModelExchange, ReadError> {
+    Ok(ModelExchange {
+        model_identifier: node.required_string("modelIdentifier")?,
+        needs_execution_tool: node.flag("needsExecutionTool")?,
+        completed_integrator_step_not_needed: node.flag("completedIntegratorStepNotNeeded")?,
+        can_be_instantiated_only_once_per_process: node
+            .flag("canBeInstantiatedOnlyOncePerProcess")?,
+        can_not_use_memory_management_functions: node.flag("canNotUseMemoryManagementFunctions")?,
+        can_get_and_set_fmu_state: node.flag("canGetAndSetFMUstate")?,
+        can_serialize_fmu_state: node.flag("canSerializeFMUstate")?,
+        provides_directional_derivative: node.flag("providesDirectionalDerivative")?,
     })
 }
 

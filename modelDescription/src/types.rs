@@ -2,8 +2,8 @@
 //!
 //! This is the contract between the writer (our FMUs' XML is generated from these types), the
 //! reader (any tool's XML is read into them) and the semantic checks. Only what a co-simulation
-//! master needs is kept; the reader ignores everything else (vendor annotations, unknown
-//! attributes, ModelExchange details).
+//! master and a Model Exchange importer need is kept; the reader ignores everything else (vendor
+//! annotations, unknown attributes, source files of `<ModelExchange>`).
 
 /// `<fmiModelDescription>`.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -24,8 +24,11 @@ pub struct ModelDescription {
     pub number_of_event_indicators: Option<u32>,
     /// `<CoSimulation>`; `None` for a Model-Exchange-only FMU.
     pub co_simulation: Option<CoSimulation>,
-    /// True when the file has a `<ModelExchange>` element (not otherwise read).
+    /// True when the file has a `<ModelExchange>` element.
     pub has_model_exchange: bool,
+    /// `<ModelExchange>` with its capability flags, when the file has one. The writer writes it
+    /// when `Some`; the reader sets it together with `has_model_exchange`.
+    pub model_exchange: Option<ModelExchange>,
     pub unit_definitions: Vec<Unit>,
     pub type_definitions: Vec<SimpleType>,
     /// `<LogCategories>`.
@@ -53,6 +56,19 @@ pub struct CoSimulation {
     pub provides_directional_derivative: bool,
     /// `<SourceFiles><File name=.../>`, names only.
     pub source_files: Vec<String>,
+}
+
+/// `<ModelExchange>` capability flags (all default to false in the standard).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct ModelExchange {
+    pub model_identifier: String,
+    pub needs_execution_tool: bool,
+    pub completed_integrator_step_not_needed: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
 }
 
 /// `<Unit>` of `<UnitDefinitions>`.

@@ -25,9 +25,9 @@ impl ModelDescription {
     /// - Reals are written in the shortest form that reads back to the same `f64` (see
     ///   [`format_real`]). NaN and infinities cannot be written: such an attribute is left out
     ///   (an infinite `min`/`max` then means "no bound", as it should), and `check` reports it.
-    /// - `<ModelExchange>` is never written: our FMUs are Co-Simulation only, and
-    ///   [`has_model_exchange`](ModelDescription::has_model_exchange) is information read from
-    ///   other tools' files.
+    /// - `<ModelExchange>` is written (before `<CoSimulation>`, as the XSD orders them) when
+    ///   [`model_exchange`](ModelDescription::model_exchange) is `Some`, its flags only when
+    ///   true; [`has_model_exchange`](ModelDescription::has_model_exchange) alone writes nothing.
     /// - Text is escaped (`& < > " '`, and tab, newline, carriage return as character references
     ///   so that they survive attribute-value normalization). Characters that XML 1.0 cannot
     ///   carry at all (other control characters, U+FFFE, U+FFFF) are replaced by U+FFFD;
@@ -58,6 +58,9 @@ impl ModelDescription {
             .opt_number("numberOfEventIndicators", self.number_of_event_indicators);
         xml.start(0, &root, Layout::AttributePerLine);
 
+        if let Some(model_exchange) = &self.model_exchange {
+            write_model_exchange(&mut xml, model_exchange);
+        }
         if let Some(co_simulation) = &self.co_simulation {
             write_co_simulation(&mut xml, co_simulation);
         }
@@ -109,6 +112,31 @@ impl ModelDescription {
         xml.end(0, "fmiModelDescription");
         xml.out
     }
+}
+
+fn write_model_exchange(xml: &mut XmlWriter, me: &ModelExchange) {
+    let tag = Tag::new("ModelExchange")
+        .attr("modelIdentifier", &me.model_identifier)
+        .flag("needsExecutionTool", me.needs_execution_tool)
+        .flag(
+            "completedIntegratorStepNotNeeded",
+            me.completed_integrator_step_not_needed,
+        )
+        .flag(
+            "canBeInstantiatedOnlyOncePerProcess",
+            me.can_be_instantiated_only_once_per_process,
+        )
+        .flag(
+            "canNotUseMemoryManagementFunctions",
+            me.can_not_use_memory_management_functions,
+        )
+        .flag("canGetAndSetFMUstate", me.can_get_and_set_fmu_state)
+        .flag("canSerializeFMUstate", me.can_serialize_fmu_state)
+        .flag(
+            "providesDirectionalDerivative",
+            me.provides_directional_derivative,
+        );
+    xml.empty(1, &tag, Layout::AttributePerLine);
 }
 
 fn write_co_simulation(xml: &mut XmlWriter, co_simulation: &CoSimulation) {

@@ -334,6 +334,10 @@ fn reference_fmus_style_file_with_a_known_initial_unknowns_wart() {
     // Declared ISO-8859-1 (as some Reference FMUs are); the text is ASCII, already decoded.
     let md = read("reference_fmus_style_dahlquist.xml");
     assert!(md.has_model_exchange);
+    let me = md.model_exchange.as_ref().unwrap();
+    assert_eq!(me.model_identifier, "Dahlquist");
+    assert!(me.can_get_and_set_fmu_state && me.can_serialize_fmu_state);
+    assert!(!me.completed_integrator_step_not_needed && !me.provides_directional_derivative);
     let time = md.variable_by_name("time").unwrap();
     assert_eq!(time.causality, Causality::Independent);
     assert_eq!(time.effective_initial(), None);
@@ -364,13 +368,12 @@ fn what_is_read_is_written_back_to_the_same_model_description() {
         "pythonfmu_python_slave.xml",
         "reference_fmus_style_dahlquist.xml",
     ] {
-        let mut md = read(name);
+        let md = read(name);
         let xml = md.to_xml();
         let again = ModelDescription::from_xml(&xml)
             .unwrap_or_else(|error| panic!("{name}: {error}\n{xml}"));
-        // <ModelExchange> is never written (our FMUs are Co-Simulation only).
-        assert!(!again.has_model_exchange);
-        md.has_model_exchange = false;
+        // <ModelExchange> is written back with its flags (its <SourceFiles> are not read).
+        assert_eq!(again.has_model_exchange, md.model_exchange.is_some());
         assert_eq!(again, md, "{name}");
         match validate_with_xsd(&xml, name.trim_end_matches(".xml")) {
             None | Some(Ok(())) => {}

@@ -277,6 +277,7 @@ pub fn rich_example() -> ModelDescription {
             source_files: vec!["model.c".to_owned(), "fmi2 & friends.c".to_owned()],
         }),
         has_model_exchange: false,
+        model_exchange: None,
         unit_definitions: vec![
             Unit {
                 name: "V".to_owned(),
