@@ -269,6 +269,8 @@ pub enum FmiErrorKind {
     /// The model description declares `canBeInstantiatedOnlyOncePerProcess` and an instance of
     /// this FMU exists.
     OnlyOncePerProcess,
+    /// A Model Exchange call on an FMU (or instance) without that interface (nothing was called).
+    NotModelExchange(&'static str),
 }
 
 /// A failed call into an FMU instance.
@@ -364,6 +366,7 @@ impl fmt::Display for FmiError {
                 "not called: the FMU declares canBeInstantiatedOnlyOncePerProcess=\"true\" and \
                  an instance of it exists"
             )?,
+            FmiErrorKind::NotModelExchange(reason) => write!(f, "not called: {reason}")?,
         }
         match &self.logged_message {
             Some(message) => write!(f, "; the FMU logged: \"{message}\""),

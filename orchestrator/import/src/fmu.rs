@@ -10,6 +10,7 @@ use model_description::{CoSimulation, ModelDescription};
 
 use super::error::ImportError;
 use super::library::{Fmi2Functions, LoadedLibrary};
+use super::me::ModelExchangeFunctions;
 
 /// The FMI 2.0 name of this platform's binary directory and its library extension.
 pub const PLATFORM: Option<(&str, &str)> =
@@ -129,7 +130,16 @@ impl Fmu {
             });
         }
         let library_path = locate_binary(source, root, identifier)?;
-        let library = LoadedLibrary::load(&library_path)?;
+        let mut library = LoadedLibrary::load(&library_path)?;
+        // Model Exchange in the same library (as the Reference FMUs and ours carry it); under
+        // another identifier it would be another binary, which is not loaded.
+        if model_description
+            .model_exchange
+            .as_ref()
+            .is_some_and(|me| me.model_identifier == *identifier)
+        {
+            library.resolve_model_exchange()?;
+        }
         let resource_uri = file_uri(&root.join("resources"));
         Ok(Fmu {
             library: Arc::new(library),
@@ -178,6 +188,14 @@ impl Fmu {
     /// The loaded library's path.
     pub fn library_path(&self) -> &Path {
         &self.library.path
+    }
+
+    /// The library's Model Exchange functions, when the FMU declares `<ModelExchange>` with the
+    /// Co-Simulation model identifier (then [`Instance::instantiate_model_exchange`] works).
+    ///
+    /// [`Instance::instantiate_model_exchange`]: super::Instance::instantiate_model_exchange
+    pub fn model_exchange_functions(&self) -> Option<&ModelExchangeFunctions> {
+        self.library.model_exchange.as_ref()
     }
 
     /// The library's FMI functions, for callers that need the raw C API (calling them is

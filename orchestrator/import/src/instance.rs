@@ -13,6 +13,8 @@ use super::fmu::{Fmu, UnpackDir};
 use super::library::{Fmi2Functions, LoadedLibrary};
 use super::trace::{CallTrace, fmi2_boolean};
 
+mod model_exchange;
+
 /// How to instantiate: the two flags of `fmi2Instantiate` and an optional call trace.
 #[derive(Clone, Debug, Default)]
 pub struct InstantiateOptions {
@@ -174,6 +176,17 @@ impl Instance {
         instance_name: &str,
         options: InstantiateOptions,
     ) -> Result<Instance, FmiError> {
+        Self::instantiate_as(fmu, instance_name, options, fmi2Type::CoSimulation)
+    }
+
+    /// `fmi2Instantiate` with `fmu_type` (Co-Simulation, or Model Exchange from
+    /// `model_exchange.rs`).
+    fn instantiate_as(
+        fmu: &Fmu,
+        instance_name: &str,
+        options: InstantiateOptions,
+        fmu_type: fmi2Type,
+    ) -> Result<Instance, FmiError> {
         let error = |kind, logged_message| FmiError {
             instance_name: instance_name.to_owned(),
             model_identifier: fmu.model_identifier().to_owned(),
@@ -219,7 +232,7 @@ impl Instance {
         let component = unsafe {
             (library.functions.fmi2Instantiate)(
                 strings[0].as_ptr(),
-                fmi2Type::CoSimulation,
+                fmu_type,
                 strings[1].as_ptr(),
                 strings[2].as_ptr(),
                 callbacks,
@@ -230,7 +243,7 @@ impl Instance {
         if let Some(trace) = &options.call_trace {
             let mut line = trace.line("fmi2Instantiate", None);
             line.quoted("instanceName", instance_name)
-                .integer("fmuType", fmi2Type::CoSimulation.0);
+                .integer("fmuType", fmu_type.0);
             let (guid, resources) = (
                 line.named("fmuGUID", "guid"),
                 line.named("fmuResourceLocation", "resourceLocation"),
@@ -251,6 +264,16 @@ impl Instance {
             return Err(error(FmiErrorKind::InstantiateFailed, logged));
         };
         let co_simulation = fmu.co_simulation();
+        let (can_get_and_set_fmu_state, can_serialize_fmu_state) =
+            match (fmu_type, &fmu.model_description().model_exchange) {
+                (fmi2Type::ModelExchange, Some(me)) => {
+                    (me.can_get_and_set_fmu_state, me.can_serialize_fmu_state)
+                }
+                _ => (
+                    co_simulation.can_get_and_set_fmu_state,
+                    co_simulation.can_serialize_fmu_state,
+                ),
+            };
         Ok(Instance {
             component,
             environment,
@@ -260,8 +283,8 @@ impl Instance {
             id: NEXT_INSTANCE_ID.fetch_add(1, Ordering::Relaxed),
             name: instance_name.to_owned(),
             model_identifier: fmu.model_identifier().to_owned(),
-            can_get_and_set_fmu_state: co_simulation.can_get_and_set_fmu_state,
-            can_serialize_fmu_state: co_simulation.can_serialize_fmu_state,
+            can_get_and_set_fmu_state,
+            can_serialize_fmu_state,
             fatal: false,
             trace: options.call_trace,
             booleans: Vec::new(),

@@ -11,6 +11,9 @@
 //! - Logging: the FMU's variadic logger is a C shim (`csrc/fmi2_logger.c`) that formats the
 //!   message and hands it to Rust; messages go to the `log` crate with target
 //!   `fmu::<instance name>` and the last ones are kept to explain failed calls ([`FmiError`]).
+//! - Model Exchange ([`Instance::instantiate_model_exchange`], `instance/model_exchange.rs`):
+//!   for FMUs that declare `<ModelExchange>` beside `<CoSimulation>` under one model identifier
+//!   (as the Reference FMUs do); the ten ME functions are resolved into [`ModelExchangeFunctions`].
 //! - [`CallTrace`]: the optional FMI call trace, in the format of fmusim or FMPy.
 //! - [`preload_global_library`]: for FMUs that need their host to provide a runtime (pythonfmu's
 //!   binaries need libpython).
@@ -37,10 +40,12 @@ mod error;
 mod fmu;
 mod instance;
 mod library;
+mod me;
 mod trace;
 
 pub use error::{FmiError, FmiErrorKind, ImportError};
 pub use fmu::{Fmu, FmuInfo, PLATFORM, inspect};
 pub use instance::{FmuState, Instance, InstantiateOptions};
 pub use library::{Fmi2Functions, preload_global_library};
+pub use me::{EventInfo, ModelExchangeFunctions, StepCompletion};
 pub use trace::{CallTrace, CallTraceSink, CallTraceStyle};

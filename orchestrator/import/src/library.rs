@@ -7,6 +7,7 @@ use std::sync::atomic::AtomicUsize;
 use fmi2_abi::*;
 
 use super::error::ImportError;
+use super::me::ModelExchangeFunctions;
 
 /// Declares [`Fmi2Functions`] (one typed field per function) and its resolver from one list, so
 /// that the struct, the names looked up and the check against
@@ -94,7 +95,7 @@ fmi2_functions! {
 ///
 /// # Safety
 /// The symbol `name`, if present, must have the type `T`.
-unsafe fn resolve_symbol<T: Copy>(
+pub(crate) unsafe fn resolve_symbol<T: Copy>(
     library: &libloading::Library,
     path: &Path,
     name: &'static str,
@@ -118,6 +119,8 @@ unsafe fn resolve_symbol<T: Copy>(
 /// mapped while any instance exists.
 pub(crate) struct LoadedLibrary {
     pub(crate) functions: Fmi2Functions,
+    /// The Model Exchange functions, when the FMU declares that interface (`me.rs`).
+    pub(crate) model_exchange: Option<ModelExchangeFunctions>,
     pub(crate) path: PathBuf,
     /// Instances of this library alive now (for `canBeInstantiatedOnlyOncePerProcess`).
     pub(crate) live_instances: AtomicUsize,
@@ -166,10 +169,23 @@ impl LoadedLibrary {
         }
         Ok(LoadedLibrary {
             functions,
+            model_exchange: None,
             path: path.to_path_buf(),
             live_instances: AtomicUsize::new(0),
             _library: library,
         })
+    }
+}
+
+impl LoadedLibrary {
+    /// Resolves the Model Exchange functions too (the FMU declares `<ModelExchange>` with this
+    /// library's model identifier); a missing one is an error naming it.
+    pub(crate) fn resolve_model_exchange(&mut self) -> Result<(), ImportError> {
+        // SAFETY: as in `load`: the library is the FMU's binary, its fmi2* symbols have the
+        // standard's signatures, and the pointers are stored next to the library they point into.
+        let functions = unsafe { ModelExchangeFunctions::resolve(&self._library, &self.path) }?;
+        self.model_exchange = Some(functions);
+        Ok(())
     }
 }
 

@@ -6,7 +6,9 @@
 //!   [`Algorithm::Jacobi`]), termination; [`TimeGrid`]: the communication points, landing exactly
 //!   on the stop time;
 //! - [`Signals`]: scenario functions and input files ([`CsvInput`]) feeding system inputs;
-//! - [`Results`]: the recorded table, written as CSV.
+//! - [`Results`]: the recorded table, written as CSV;
+//! - [`ModelExchangeMaster`] ([`me`]): the components as FMI 2.0 Model Exchange instances under
+//!   one integrator (Euler, RK4, Dormand-Prince 5(4)) with time, state and step events.
 //!
 //! The hot loop is flat: names are resolved to value references and buffer slots when the master
 //! is built; per component and step there is one batched set and one batched get per type, into
@@ -18,6 +20,7 @@ pub mod error;
 mod fmu_unit;
 mod gauss_seidel;
 mod jacobi;
+pub mod me;
 mod plan;
 mod recorder;
 pub mod results;
@@ -29,6 +32,9 @@ pub mod unit;
 
 pub use csv_input::{CsvError, CsvInput};
 pub use error::MasterError;
+pub use me::{
+    ModelExchangeMaster, ModelExchangeRun, ModelExchangeSettings, ModelExchangeStatistics, Solver,
+};
 pub use recorder::Progress;
 pub use results::Results;
 pub use run::Master;

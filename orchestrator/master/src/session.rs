@@ -17,6 +17,7 @@ use ssp_system::{
 
 use super::csv_input::{CsvError, CsvInput};
 use super::error::MasterError;
+use super::me::{ModelExchangeMaster, ModelExchangeRun, ModelExchangeSettings};
 use super::recorder::Progress;
 use super::results::Results;
 use super::run::Master;
@@ -275,6 +276,52 @@ impl OpenSystem {
             settings,
             elapsed: started.elapsed(),
         })
+    }
+}
+
+impl OpenSystem {
+    /// Instantiates every component for Model Exchange, with a call trace on stderr if asked.
+    pub fn instantiate_model_exchange(
+        &self,
+        log_fmi_calls: bool,
+    ) -> Result<Vec<Instance>, SessionError> {
+        self.fmus
+            .iter()
+            .zip(&self.system.components)
+            .map(|(fmu, component)| {
+                let call_trace = log_fmi_calls.then(|| {
+                    CallTrace::new(CallTraceStyle::Fmusim, |instance, line| {
+                        eprintln!("[{instance}] {line}");
+                    })
+                });
+                let options = InstantiateOptions {
+                    visible: false,
+                    logging_on: false,
+                    call_trace,
+                };
+                Instance::instantiate_model_exchange(fmu, &component.name, options)
+                    .map_err(SessionError::from)
+            })
+            .collect()
+    }
+
+    /// Runs every component as Model Exchange under one integrator
+    /// ([`ModelExchangeMaster`]), over fresh instances.
+    pub fn run_model_exchange(
+        &self,
+        signals: Signals,
+        settings: ModelExchangeSettings,
+        log_fmi_calls: bool,
+        observer: &mut dyn RunObserver,
+    ) -> Result<ModelExchangeRun, SessionError> {
+        let units = self.instantiate_model_exchange(log_fmi_calls)?;
+        let models: Vec<_> = self.fmus.iter().map(Fmu::model_description).collect();
+        let master = ModelExchangeMaster::new(&self.system, units, &models, signals, settings)?;
+        let system_warnings = self.system.warnings.iter().map(ToString::to_string);
+        for warning in system_warnings.chain(master.warnings().iter().cloned()) {
+            observer.warning(&warning);
+        }
+        Ok(master.run()?)
     }
 }
 

@@ -1,0 +1,546 @@
+//! The Model Exchange master: every component of a system is an FMI 2.0 Model Exchange instance,
+//! and one integrator ([`solver`]) advances all their continuous states together.
+//!
+//! # One right-hand-side evaluation
+//! The state vector is the concatenation of the components' states (document order). For
+//! `f(t, x)`: the signals are evaluated at `t`; every component gets `fmi2SetTime(t)` and its
+//! slice of `x`; then one Gauss-Seidel exchange in feedthrough order (the same batches as the
+//! co-simulation master: each component's inputs from outputs already evaluated, then its outputs
+//! read); then every component's `fmi2GetDerivatives`. So a direct-feedthrough output (the FISC's
+//! `u`) is computed from the states of the same instant: the loop is continuous, with no
+//! sample-and-hold.
+//!
+//! # Events (FMI 2.0 section 3.2.3)
+//! - **time events**: the smallest `nextEventTime` of the components; a step never passes it and
+//!   lands on it exactly;
+//! - **state events**: after each accepted step the event indicators are evaluated at its end; an
+//!   indicator whose domain (`z > 0` or `z <= 0`) changed since the start is located by bisection
+//!   on the integrator's continuous extension, to [`EVENT_TIME_TOLERANCE`] (relative), ending on
+//!   the side after the crossing; the step is cut there;
+//! - **step events**: `fmi2CompletedIntegratorStep` asking for event mode.
+//!
+//! At an event the results get a row with the values before it (left limit), every component
+//! enters event mode, `fmi2NewDiscreteStates` is iterated (with an exchange before each pass)
+//! until no component needs another pass, the components return to continuous-time mode, states
+//! and nominals are re-read when they changed, and a row with the values after the event is
+//! recorded (at the same time), as fmusim writes them. `terminateSimulation` from either call
+//! ends the run at that time. Results are otherwise recorded at `start + k * output_interval`
+//! (the stop time always; a step never passes an output point).
+//!
+//! Inputs fed by signals are evaluated at every `f(t, x)`; a discontinuous signal (a CSV held
+//! value) is not an event here.
+
+pub mod solver;
+
+use fmi_import::{FmiError, Instance};
+use ssp_system::{BoundParameter, ResolvedSystem, Value};
+
+use self::solver::{Integrator, RightHandSide, SolverSettings, SolverStatistics};
+use super::buffers::Buffers;
+use super::error::MasterError;
+use super::gauss_seidel::GaussSeidel;
+use super::plan::Plan;
+use super::results::Results;
+use super::settings::{Recording, TimeGrid};
+use super::signals::Signals;
+use super::unit::{CoSimulationUnit, UnitError};
+
+pub use self::solver::Solver;
+
+/// Bisection of a state event stops when its bracket is this narrow, relative to
+/// `max(1, |t|)` (about 100 ulp at t = 1 s).
+pub const EVENT_TIME_TOLERANCE: f64 = 1e-14;
+
+/// More passes of `fmi2NewDiscreteStates` than this at one instant is taken as a model that
+/// never settles.
+pub const MAX_EVENT_ITERATIONS: usize = 1000;
+
+/// Settings of a Model Exchange run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelExchangeSettings {
+    pub start_time: f64,
+    pub stop_time: f64,
+    /// Results are recorded every `output_interval` (and at events).
+    pub output_interval: f64,
+    pub solver: SolverSettings,
+    /// Passed to `fmi2SetupExperiment` (`None`: not defined).
+    pub tolerance: Option<f64>,
+    pub recording: Recording,
+}
+
+impl ModelExchangeSettings {
+    /// Dormand-Prince at relative tolerance 1e-6 (fmusim's CVode default is 1e-4; this is
+    /// tighter because it costs little), results every `output_interval`.
+    pub fn new(start_time: f64, stop_time: f64, output_interval: f64) -> Self {
+        Self {
+            start_time,
+            stop_time,
+            output_interval,
+            solver: SolverSettings {
+                solver: Solver::DormandPrince,
+                fixed_step: output_interval,
+                relative_tolerance: 1e-6,
+                max_step: f64::INFINITY,
+            },
+            tolerance: None,
+            recording: Recording::Default,
+        }
+    }
+}
+
+/// What happened during a run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ModelExchangeStatistics {
+    pub solver: SolverStatistics,
+    pub state_events: u64,
+    pub time_events: u64,
+    pub step_events: u64,
+    /// The time at which a component asked to terminate, if one did before the stop time.
+    pub terminated_at: Option<f64>,
+}
+
+/// A finished Model Exchange run.
+#[derive(Debug)]
+pub struct ModelExchangeRun {
+    pub results: Results,
+    pub statistics: ModelExchangeStatistics,
+}
+
+/// Where each component's states and event indicators sit in the system's vectors.
+#[derive(Clone, Debug)]
+struct Layout {
+    states: std::ops::Range<usize>,
+    indicators: std::ops::Range<usize>,
+}
+
+/// The instances, the exchange plan and the buffers: everything one evaluation touches.
+struct Components<'a> {
+    units: &'a mut [Instance],
+    plan: &'a Plan,
+    buffers: &'a mut Buffers,
+    exchange: GaussSeidel,
+    layout: &'a [Layout],
+}
+
+fn unit_error(plan: &Plan, c: usize, call: &'static str, t: f64, e: FmiError) -> MasterError {
+    MasterError::unit(&plan.units[c].name, call, t, UnitError::from_error(e))
+}
+
+impl Components<'_> {
+    /// Time, states and the exchange at `(t, x)` (continuous-time mode).
+    fn set_point(&mut self, t: f64, x: &[f64]) -> Result<(), MasterError> {
+        for (c, layout) in self.layout.iter().enumerate() {
+            let unit = &mut self.units[c];
+            unit.set_time(t)
+                .map_err(|e| unit_error(self.plan, c, "fmi2SetTime", t, e))?;
+            if !layout.states.is_empty() {
+                unit.set_continuous_states(&x[layout.states.clone()])
+                    .map_err(|e| unit_error(self.plan, c, "fmi2SetContinuousStates", t, e))?;
+            }
+        }
+        self.exchange_at(t)
+    }
+
+    /// Signals at `t`, then one exchange in feedthrough order.
+    fn exchange_at(&mut self, t: f64) -> Result<(), MasterError> {
+        self.plan.write_signals(t, self.buffers);
+        self.exchange
+            .exchange(self.units, self.plan, self.buffers, t)
+    }
+
+    fn indicators(&mut self, t: f64, x: &[f64], z: &mut [f64]) -> Result<(), MasterError> {
+        self.set_point(t, x)?;
+        for (c, layout) in self.layout.iter().enumerate() {
+            if !layout.indicators.is_empty() {
+                self.units[c]
+                    .get_event_indicators(&mut z[layout.indicators.clone()])
+                    .map_err(|e| unit_error(self.plan, c, "fmi2GetEventIndicators", t, e))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn states(&mut self, t: f64, x: &mut [f64]) -> Result<(), MasterError> {
+        for (c, layout) in self.layout.iter().enumerate() {
+            if !layout.states.is_empty() {
+                self.units[c]
+                    .get_continuous_states(&mut x[layout.states.clone()])
+                    .map_err(|e| unit_error(self.plan, c, "fmi2GetContinuousStates", t, e))?;
+            }
+        }
+        Ok(())
+    }
+
+    fn nominals(&mut self, t: f64, nominals: &mut [f64]) -> Result<(), MasterError> {
+        for (c, layout) in self.layout.iter().enumerate() {
+            if !layout.states.is_empty() {
+                self.units[c]
+                    .get_nominals_of_continuous_states(&mut nominals[layout.states.clone()])
+                    .map_err(|e| {
+                        unit_error(self.plan, c, "fmi2GetNominalsOfContinuousStates", t, e)
+                    })?;
+            }
+        }
+        Ok(())
+    }
+
+    fn for_each(
+        &mut self,
+        t: f64,
+        call: &'static str,
+        f: fn(&mut Instance) -> Result<(), FmiError>,
+    ) -> Result<(), MasterError> {
+        for c in 0..self.units.len() {
+            f(&mut self.units[c]).map_err(|e| unit_error(self.plan, c, call, t, e))?;
+        }
+        Ok(())
+    }
+
+    /// `fmi2CompletedIntegratorStep` on every component: (step event, terminate).
+    fn completed_integrator_step(&mut self, t: f64) -> Result<(bool, bool), MasterError> {
+        let (mut event, mut terminate) = (false, false);
+        for c in 0..self.units.len() {
+            let completion = self.units[c]
+                .completed_integrator_step(true)
+                .map_err(|e| unit_error(self.plan, c, "fmi2CompletedIntegratorStep", t, e))?;
+            event |= completion.enter_event_mode;
+            terminate |= completion.terminate_simulation;
+        }
+        Ok((event, terminate))
+    }
+
+    /// The event iteration at `t` (every component in event mode).
+    fn event_iteration(
+        &mut self,
+        t: f64,
+        next_time_events: &mut [Option<f64>],
+    ) -> Result<EventOutcome, MasterError> {
+        let mut outcome = EventOutcome::default();
+        for _ in 0..MAX_EVENT_ITERATIONS {
+            self.exchange_at(t)?;
+            let mut again = false;
+            for (c, next_time_event) in next_time_events.iter_mut().enumerate() {
+                let info = self.units[c]
+                    .new_discrete_states()
+                    .map_err(|e| unit_error(self.plan, c, "fmi2NewDiscreteStates", t, e))?;
+                again |= info.new_discrete_states_needed;
+                outcome.terminate |= info.terminate_simulation;
+                outcome.states_changed |= info.values_of_continuous_states_changed;
+                outcome.nominals_changed |= info.nominals_of_continuous_states_changed;
+                *next_time_event = info.next_event_time;
+            }
+            if outcome.terminate || !again {
+                // The last pass may have changed discrete outputs: deliver them.
+                self.exchange_at(t)?;
+                return Ok(outcome);
+            }
+        }
+        Err(MasterError::InvalidSettings(format!(
+            "the event iteration at t = {t} did not settle in {MAX_EVENT_ITERATIONS} passes of \
+             fmi2NewDiscreteStates"
+        )))
+    }
+
+    fn record(&self, results: &mut Results, t: f64) {
+        results.push_time(t);
+        for (j, (_, slot)) in self.plan.columns.iter().enumerate() {
+            results.push(j + 1, self.buffers.read(*slot));
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct EventOutcome {
+    terminate: bool,
+    states_changed: bool,
+    nominals_changed: bool,
+}
+
+impl RightHandSide for Components<'_> {
+    fn derivatives(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), MasterError> {
+        self.set_point(t, x)?;
+        for (c, layout) in self.layout.iter().enumerate() {
+            if !layout.states.is_empty() {
+                self.units[c]
+                    .get_derivatives(&mut dx[layout.states.clone()])
+                    .map_err(|e| unit_error(self.plan, c, "fmi2GetDerivatives", t, e))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Whether an indicator left its domain (`z > 0` or `z <= 0`, FMI 2.0 section 3.1).
+fn crossed(before: &[f64], now: &[f64]) -> bool {
+    before
+        .iter()
+        .zip(now)
+        .any(|(&b, &z)| (b > 0.0) != (z > 0.0))
+}
+
+/// A Model Exchange run of a [`ResolvedSystem`]: `units[i]` is a Model Exchange instance of
+/// `system.components[i]` (see [`Instance::instantiate_model_exchange`]).
+pub struct ModelExchangeMaster {
+    units: Vec<Instance>,
+    plan: Plan,
+    buffers: Buffers,
+    layout: Vec<Layout>,
+    parameters: Vec<Vec<BoundParameter>>,
+    grid: TimeGrid,
+    settings: ModelExchangeSettings,
+    states: usize,
+    indicators: usize,
+}
+
+impl ModelExchangeMaster {
+    /// Plans the run. Each component's number of states is the length of its ModelStructure's
+    /// `<Derivatives>`, its number of event indicators `numberOfEventIndicators`.
+    pub fn new(
+        system: &ResolvedSystem,
+        units: Vec<Instance>,
+        model_descriptions: &[&model_description::ModelDescription],
+        signals: Signals,
+        settings: ModelExchangeSettings,
+    ) -> Result<Self, MasterError> {
+        if units.len() != system.components.len() || model_descriptions.len() != units.len() {
+            return Err(MasterError::UnitCount {
+                components: system.components.len(),
+                units: units.len(),
+            });
+        }
+        system.gauss_seidel_order().map_err(MasterError::System)?;
+        let grid = TimeGrid::new(
+            settings.start_time,
+            settings.stop_time,
+            settings.output_interval,
+        )?;
+        let plan = Plan::new(system, signals, &settings.recording)?;
+        let mut layout = Vec::with_capacity(units.len());
+        let (mut states, mut indicators) = (0, 0);
+        for md in model_descriptions {
+            let nx = md.model_structure.derivatives.len();
+            let nz = md.number_of_event_indicators.unwrap_or(0) as usize;
+            layout.push(Layout {
+                states: states..states + nx,
+                indicators: indicators..indicators + nz,
+            });
+            states += nx;
+            indicators += nz;
+        }
+        Ok(Self {
+            units,
+            buffers: plan.buffers.clone(),
+            plan,
+            layout,
+            parameters: system
+                .components
+                .iter()
+                .map(|c| c.parameters.clone())
+                .collect(),
+            grid,
+            settings,
+            states,
+            indicators,
+        })
+    }
+
+    /// What the user should know before running (e.g. system inputs without a signal).
+    pub fn warnings(&self) -> &[String] {
+        &self.plan.warnings
+    }
+
+    /// The number of continuous states of the whole system.
+    pub fn state_count(&self) -> usize {
+        self.states
+    }
+
+    /// Initializes, integrates to the stop time (or until a component terminates) and
+    /// terminates every component.
+    pub fn run(mut self) -> Result<ModelExchangeRun, MasterError> {
+        let start = self.settings.start_time;
+        let stop = self.grid.time(self.grid.steps());
+        for (c, unit) in self.units.iter_mut().enumerate() {
+            let plan = &self.plan;
+            let fail = |call| move |e| unit_error(plan, c, call, start, e);
+            unit.setup_experiment(self.settings.tolerance, start, Some(stop))
+                .map_err(fail("fmi2SetupExperiment"))?;
+            set_parameters(unit, &self.parameters[c])
+                .map_err(|(call, e)| MasterError::unit(&self.plan.units[c].name, call, start, e))?;
+            unit.enter_initialization_mode()
+                .map_err(fail("fmi2EnterInitializationMode"))?;
+        }
+        let names = self.plan.columns.iter().map(|(n, _)| n.clone()).collect();
+        let mut results = Results::with_capacity(names, self.grid.steps() + 1);
+        let mut statistics = ModelExchangeStatistics::default();
+        let mut components = Components {
+            units: &mut self.units,
+            plan: &self.plan,
+            buffers: &mut self.buffers,
+            exchange: GaussSeidel::new(&self.plan),
+            layout: &self.layout,
+        };
+        components.exchange_at(start)?;
+        components.for_each(start, "fmi2ExitInitializationMode", |u| {
+            u.exit_initialization_mode()
+        })?;
+
+        // After initialization every instance is in event mode.
+        let mut next_time_events = vec![None; components.units.len()];
+        let outcome = components.event_iteration(start, &mut next_time_events)?;
+        let mut t = start;
+        let mut x = vec![0.0; self.states];
+        let mut nominals = vec![1.0; self.states];
+        let mut z_before = vec![0.0; self.indicators];
+        let mut z = vec![0.0; self.indicators];
+        if outcome.terminate {
+            components.record(&mut results, t);
+            statistics.terminated_at = Some(t);
+        } else {
+            components.for_each(t, "fmi2EnterContinuousTimeMode", |u| {
+                u.enter_continuous_time_mode()
+            })?;
+            components.states(t, &mut x)?;
+            components.nominals(t, &mut nominals)?;
+            let mut integrator = Integrator::new(self.settings.solver, &nominals)?;
+            components.indicators(t, &x, &mut z_before)?;
+            components.record(&mut results, t);
+            let mut k = 1;
+            while k <= self.grid.steps() {
+                let t_output = self.grid.time(k);
+                let time_event = next_time_events
+                    .iter()
+                    .flatten()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min);
+                let t_target = t_output.min(time_event.max(t));
+                let mut t_end;
+                let mut state_event = false;
+                if t_target > t {
+                    integrator.step(&mut components, t, &x, t_target)?;
+                    t_end = integrator.t_new();
+                    components.indicators(t_end, &integrator.x_new, &mut z)?;
+                    if crossed(&z_before, &z) {
+                        integrator.prepare_interpolation(&mut components)?;
+                        t_end =
+                            locate_event(&mut components, &integrator, &z_before, &mut z, &mut x)?;
+                        state_event = true;
+                    } else {
+                        x.copy_from_slice(&integrator.x_new);
+                    }
+                    t = t_end;
+                    components.set_point(t, &x)?;
+                } else {
+                    // A time event at (or, from a careless FMU, before) the current time.
+                    t_end = t;
+                }
+                let (step_event, terminate) = components.completed_integrator_step(t)?;
+                if terminate {
+                    components.record(&mut results, t);
+                    statistics.terminated_at = Some(t);
+                    break;
+                }
+                let is_time_event = time_event <= t_end;
+                if state_event || is_time_event || step_event {
+                    statistics.state_events += u64::from(state_event);
+                    statistics.time_events += u64::from(is_time_event);
+                    statistics.step_events += u64::from(step_event);
+                    components.record(&mut results, t);
+                    components.for_each(t, "fmi2EnterEventMode", |u| u.enter_event_mode())?;
+                    let outcome = components.event_iteration(t, &mut next_time_events)?;
+                    if outcome.terminate {
+                        components.record(&mut results, t);
+                        statistics.terminated_at = Some(t);
+                        break;
+                    }
+                    components.for_each(t, "fmi2EnterContinuousTimeMode", |u| {
+                        u.enter_continuous_time_mode()
+                    })?;
+                    if outcome.states_changed {
+                        components.states(t, &mut x)?;
+                    }
+                    if outcome.nominals_changed {
+                        components.nominals(t, &mut nominals)?;
+                        integrator.set_nominals(&nominals);
+                    }
+                    integrator.restart();
+                    components.indicators(t, &x, &mut z_before)?;
+                    components.record(&mut results, t);
+                    if t == t_output {
+                        k += 1;
+                    }
+                } else {
+                    z_before.copy_from_slice(&z);
+                    if t == t_output {
+                        components.record(&mut results, t);
+                        k += 1;
+                    }
+                }
+            }
+            statistics.solver = integrator.statistics;
+        }
+        let t_last = t;
+        components.for_each(t_last, "fmi2Terminate", |u| u.terminate())?;
+        for (alias, column) in &self.plan.aliases {
+            results.add_alias(alias, column);
+        }
+        Ok(ModelExchangeRun {
+            results,
+            statistics,
+        })
+    }
+}
+
+/// Bisection on the continuous extension of the last step for the first instant at which an
+/// indicator has left the domain it had at the step start. Returns that time (the right end of
+/// the final bracket, so the FMU sees the indicator after the crossing) with the state there in
+/// `x` and the indicators there in `z`.
+fn locate_event(
+    components: &mut Components<'_>,
+    integrator: &Integrator,
+    z_before: &[f64],
+    z: &mut [f64],
+    x: &mut [f64],
+) -> Result<f64, MasterError> {
+    let (mut low, mut high) = (integrator.t_old, integrator.t_new());
+    let mut z_probe = z.to_vec();
+    let mut x_probe = x.to_vec();
+    x.copy_from_slice(&integrator.x_new);
+    while high - low > EVENT_TIME_TOLERANCE * high.abs().max(1.0) {
+        let middle = 0.5 * (low + high);
+        if middle <= low || middle >= high {
+            break;
+        }
+        integrator.interpolate(middle, &mut x_probe);
+        components.indicators(middle, &x_probe, &mut z_probe)?;
+        if crossed(z_before, &z_probe) {
+            high = middle;
+            x.copy_from_slice(&x_probe);
+            z.copy_from_slice(&z_probe);
+        } else {
+            low = middle;
+        }
+    }
+    Ok(high)
+}
+
+/// The system's parameter values, one `fmi2Set*` each (before initialization).
+fn set_parameters(
+    unit: &mut Instance,
+    parameters: &[BoundParameter],
+) -> Result<(), (&'static str, UnitError)> {
+    for parameter in parameters {
+        let vr = [parameter.value_reference];
+        match &parameter.value {
+            Value::Real(v) => {
+                CoSimulationUnit::set_real(unit, &vr, &[*v]).map_err(|e| ("fmi2SetReal", e))?
+            }
+            Value::Integer(v) => CoSimulationUnit::set_integer(unit, &vr, &[*v])
+                .map_err(|e| ("fmi2SetInteger", e))?,
+            Value::Boolean(v) => CoSimulationUnit::set_boolean(unit, &vr, &[*v])
+                .map_err(|e| ("fmi2SetBoolean", e))?,
+            Value::String(v) => CoSimulationUnit::set_string(unit, &vr, &[v.as_str()])
+                .map_err(|e| ("fmi2SetString", e))?,
+        }
+    }
+    Ok(())
+}
