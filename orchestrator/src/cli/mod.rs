@@ -11,6 +11,7 @@
 mod compare;
 mod info;
 pub mod logger;
+mod model_exchange;
 mod progress;
 mod report;
 mod run;
@@ -106,7 +107,44 @@ pub struct SimulateArgs {
     #[arg(long = "start-value", value_name = "NAME=VALUE")]
     pub start_values: Vec<String>,
     #[command(flatten)]
+    pub interface: InterfaceArgs,
+    #[command(flatten)]
     pub outputs: RunOutputs,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InterfaceTypeArg {
+    /// Co-Simulation: each FMU steps itself (its own solver), the master exchanges at steps.
+    Cs,
+    /// Model Exchange: the orchestrator's solver integrates every FMU's states (with events).
+    Me,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SolverArg {
+    /// Forward Euler, fixed step.
+    Euler,
+    /// Classical Runge-Kutta 4, fixed step.
+    Rk4,
+    /// Dormand-Prince 5(4), adaptive (error control by --relative-tolerance).
+    Dopri5,
+}
+
+/// Which FMI interface runs, and the Model Exchange solver.
+#[derive(clap::Args, Debug, Clone)]
+pub struct InterfaceArgs {
+    /// The FMI interface (as fmusim's --interface-type).
+    #[arg(long, value_enum, default_value = "cs")]
+    pub interface_type: InterfaceTypeArg,
+    /// Model Exchange: the integrator.
+    #[arg(long, value_enum, default_value = "dopri5")]
+    pub solver: SolverArg,
+    /// Model Exchange, dopri5: the relative tolerance (absolute: times each state's nominal).
+    #[arg(long, default_value_t = 1e-6)]
+    pub relative_tolerance: f64,
+    /// Model Exchange, euler and rk4: the integration step (default: the output interval).
+    #[arg(long)]
+    pub solver_step: Option<f64>,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -158,6 +196,9 @@ pub struct RunArgs {
     pub system: PathBuf,
     #[command(flatten)]
     pub system_args: SystemArgs,
+    /// Under `--interface-type me`, `--step-size` is the output interval.
+    #[command(flatten)]
+    pub interface: InterfaceArgs,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]

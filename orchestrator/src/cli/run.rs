@@ -7,7 +7,7 @@ use cosim_master::Signals;
 use cosim_master::session::{self, OpenSystem};
 
 use super::system_run::{Console, algorithm, locator};
-use super::{CliError, CliResult, RunArgs, report};
+use super::{CliError, CliResult, InterfaceTypeArg, RunArgs, model_exchange, report};
 
 pub fn run_command(args: &RunArgs, quiet: bool) -> CliResult {
     let a = &args.system_args;
@@ -24,6 +24,22 @@ pub fn run_command(args: &RunArgs, quiet: bool) -> CliResult {
         (_, _, None) => return Err(CliError("--plot and --metrics need a system file".into())),
     };
     let mut console = Console::new(quiet);
+    if args.interface.interface_type == InterfaceTypeArg::Me {
+        if layout.is_some() {
+            return Err(CliError(
+                "--plot and --metrics are for Co-Simulation runs; give --output-file".into(),
+            ));
+        }
+        let settings = model_exchange::settings(
+            &args.interface,
+            settings.start_time,
+            settings.stop_time,
+            settings.step_size,
+        )?;
+        let run = open.run_model_exchange(signals, settings, a.outputs.log_fmi_calls, &mut console)?;
+        console.finish();
+        return report::write_results(&run.results, a);
+    }
     let run = open.run(signals, settings, a.outputs.log_fmi_calls, &mut console)?;
     console.finish();
     report::write_results(&run.results, a)?;

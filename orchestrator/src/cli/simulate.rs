@@ -3,14 +3,16 @@
 //! The communication step is the output interval, as in both tools; its default is the
 //! DefaultExperiment's stepSize, else (stop - start) / 500. Inputs come from a CSV file in FMPy's
 //! convention. The results have `time` and one column per output (and per input fed from the
-//! file), named as in the FMU.
+//! file), named as in the FMU. `--interface-type me` integrates the FMU's states with the
+//! orchestrator's solver instead (results at the output interval and at events, before and after
+//! each, as fmusim writes them).
 
 use cosim_master::session::{self, OpenSystem, split_assignment};
 use cosim_master::{MasterSettings, Signals};
 use fmi_import::Fmu;
 
 use super::system_run::Console;
-use super::{CliError, CliResult, SimulateArgs};
+use super::{CliError, CliResult, InterfaceTypeArg, SimulateArgs, model_exchange};
 
 pub fn simulate(args: &SimulateArgs, quiet: bool) -> CliResult {
     let fmu = Fmu::open(&args.fmu)?;
@@ -38,11 +40,19 @@ pub fn simulate(args: &SimulateArgs, quiet: bool) -> CliResult {
     }
     let mut signals = Signals::new();
     session::add_input_file(&mut signals, args.input_file.as_deref())?;
-    let settings = MasterSettings::new(start, stop, interval);
     let mut console = Console::new(quiet);
-    let mut results = open
-        .run(signals, settings, args.outputs.log_fmi_calls, &mut console)?
-        .results;
+    let mut results = match args.interface.interface_type {
+        InterfaceTypeArg::Cs => {
+            let settings = MasterSettings::new(start, stop, interval);
+            open.run(signals, settings, args.outputs.log_fmi_calls, &mut console)?
+                .results
+        }
+        InterfaceTypeArg::Me => {
+            let settings = model_exchange::settings(&args.interface, start, stop, interval)?;
+            open.run_model_exchange(signals, settings, args.outputs.log_fmi_calls, &mut console)?
+                .results
+        }
+    };
     console.finish();
     let prefix = format!("{name}.");
     results.rename_columns(|column| column.strip_prefix(&prefix).unwrap_or(column).to_string());

@@ -1,0 +1,36 @@
+//! The Model Exchange options: `--interface-type me`, `--solver`, `--relative-tolerance`,
+//! `--solver-step`, turned into the master's settings.
+
+use cosim_master::me::solver::SolverSettings;
+use cosim_master::{ModelExchangeSettings, Solver};
+
+use super::{CliError, CliResult, InterfaceArgs, SolverArg};
+
+/// Settings of a Model Exchange run from `start` to `stop`, recording every `interval`.
+pub fn settings(
+    args: &InterfaceArgs,
+    start: f64,
+    stop: f64,
+    interval: f64,
+) -> CliResult<ModelExchangeSettings> {
+    let rtol = args.relative_tolerance;
+    if !(rtol.is_finite() && rtol > 0.0 && rtol < 1.0) {
+        return Err(CliError(format!(
+            "--relative-tolerance {rtol}: expected a number in (0, 1)"
+        )));
+    }
+    let mut settings = ModelExchangeSettings::new(start, stop, interval);
+    settings.solver = SolverSettings {
+        solver: match args.solver {
+            SolverArg::Euler => Solver::Euler,
+            SolverArg::Rk4 => Solver::Rk4,
+            SolverArg::Dopri5 => Solver::DormandPrince,
+        },
+        fixed_step: args.solver_step.unwrap_or(interval),
+        relative_tolerance: rtol,
+        max_step: f64::INFINITY,
+    };
+    // What fmusim passes: the tolerance the solver works to.
+    settings.tolerance = Some(rtol);
+    Ok(settings)
+}
