@@ -190,3 +190,104 @@ fn terminate_simulation_ends_the_run_at_that_event() {
     assert_eq!(*time.last().unwrap(), 4.0);
     assert_eq!(*counter.last().unwrap(), 5.0);
 }
+
+/// A closed loop of two FMUs, listed against their feedthrough order: the gain u = -k y (direct
+/// feedthrough, no state) before the integrator y' = u that feeds it. Under one solver the loop is
+/// y' = -k y, so y = exp(-k t): only if every evaluation runs the integrator first, sets y on the
+/// gain and delivers u within the same evaluation.
+#[test]
+fn a_feedthrough_loop_of_two_fmus_integrates_as_one_continuous_system() {
+    let root = tempfile::tempdir().unwrap();
+    for identifier in ["Gain", "Integrator"] {
+        me_support::pack(root.path(), identifier);
+    }
+    let ssd = root.path().join("loop.ssd");
+    std::fs::write(
+        &ssd,
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="loop">
+  <ssd:System name="loop">
+    <ssd:Elements>
+      <ssd:Component name="gain" source="Gain.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="y" kind="input"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="u" kind="output"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+      </ssd:Component>
+      <ssd:Component name="integrator" source="Integrator.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="u" kind="input"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="y" kind="output"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+      </ssd:Component>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="integrator" startConnector="y" endElement="gain" endConnector="y"/>
+      <ssd:Connection startElement="gain" startConnector="u" endElement="integrator" endConnector="u"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="2"/>
+</ssd:SystemStructureDescription>
+"#,
+    )
+    .unwrap();
+    let locator = cosim_master::session::locator(&[], vec![]).unwrap();
+    let open = OpenSystem::open(&ssd, &locator).unwrap();
+    assert_eq!(open.system.order, vec![1, 0], "integrator first");
+    let mut settings = ModelExchangeSettings::new(0.0, 2.0, 0.1);
+    settings.solver.relative_tolerance = 1e-10;
+    let run = open
+        .run_model_exchange(Signals::new(), settings, false, &mut Silent)
+        .unwrap();
+    let (time, y, u) = (
+        run.results.time(),
+        column(&run, "integrator.y"),
+        column(&run, "gain.u"),
+    );
+    assert_eq!(time.len(), 21);
+    for i in 0..time.len() {
+        let exact = (-2.0 * time[i]).exp();
+        assert!(
+            (y[i] - exact).abs() < 1e-9,
+            "t = {}: y = {} vs {exact}",
+            time[i],
+            y[i]
+        );
+        assert!(
+            (u[i] + 2.0 * y[i]).abs() < 1e-15,
+            "u = -2 y at t = {}",
+            time[i]
+        );
+    }
+}
+
+#[test]
+fn an_fmu_without_model_exchange_is_refused_before_any_call() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = me_support::build(root.path(), "Dahlquist");
+    let xml = dir.join("modelDescription.xml");
+    let text = std::fs::read_to_string(&xml).unwrap();
+    std::fs::write(
+        &xml,
+        text.replace(r#"<ModelExchange modelIdentifier="Dahlquist"/>"#, ""),
+    )
+    .unwrap();
+    let fmu = fmi_import::Fmu::open_dir(&dir).unwrap();
+    assert!(fmu.model_exchange_functions().is_none());
+    let error = fmi_import::Instance::instantiate_model_exchange(
+        &fmu,
+        "d",
+        fmi_import::InstantiateOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        error.contains("does not declare <ModelExchange>"),
+        "{error}"
+    );
+    // A Co-Simulation instance has no Model Exchange calls either.
+    let mut instance = fmi_import::Instance::instantiate(&fmu, "d", false, false).unwrap();
+    let error = instance.set_time(0.0).unwrap_err().to_string();
+    assert!(error.contains("fmi2SetTime not called"), "{error}");
+}

@@ -36,7 +36,8 @@ pub fn run_command(args: &RunArgs, quiet: bool) -> CliResult {
             settings.stop_time,
             settings.step_size,
         )?;
-        let run = open.run_model_exchange(signals, settings, a.outputs.log_fmi_calls, &mut console)?;
+        let run =
+            open.run_model_exchange(signals, settings, a.outputs.log_fmi_calls, &mut console)?;
         console.finish();
         return report::write_results(&run.results, a);
     }

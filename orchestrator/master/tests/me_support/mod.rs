@@ -9,11 +9,13 @@ use std::process::Command;
 use fmi_import::{Fmu, PLATFORM};
 
 /// (model identifier, file stem in tests/me_fmus)
-pub const MODELS: [(&str, &str); 4] = [
+pub const MODELS: [(&str, &str); 6] = [
     ("Dahlquist", "dahlquist"),
     ("VanDerPol", "vanderpol"),
     ("BouncingBall", "bouncing_ball"),
     ("Stair", "stair"),
+    ("Integrator", "integrator"),
+    ("Gain", "gain"),
 ];
 
 fn sources() -> PathBuf {
