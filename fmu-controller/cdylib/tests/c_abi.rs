@@ -6,6 +6,7 @@ use fmi_export::Model;
 use fmu_conformance::{Spec, Subject};
 use fmu_controller::FiscFmu;
 use fmu_controller::presets::PresetValue;
+use fmu_plant::Ce150Fmu;
 
 /// x[1] held off its reference makes the integral state, sigma and u move every step.
 const SPEC: Spec = Spec {
@@ -25,6 +26,7 @@ fn subject() -> Subject {
 }
 
 fmu_conformance::c_abi_tests!(subject(), SPEC);
+fmu_conformance::call_sequence_tests!(subject(), SPEC);
 
 /// Two controllers with different gains, on two threads at once, each give what the model gives
 /// in process with its parameters, bit for bit.
@@ -64,4 +66,75 @@ fn instances_on_two_threads_are_independent_and_correct() {
             .all(|(a, b)| a.to_bits() == b.to_bits());
         assert!(same, "{set:?}: the FMU differs from the model");
     }
+}
+
+/// Issue 11, finding 8: with x[4], x[7], x[8] or psi_ref at 1e308 the law's outputs are NaN or
+/// infinite; `fmi2GetReal` answered them with fmi2OK before any step. Each is now an fmi2Error
+/// that names the output.
+#[test]
+fn huge_measurements_make_the_law_outputs_an_error_naming_them() {
+    let refusals = fmu_conformance::check_huge_inputs(&subject(), &SPEC).unwrap();
+    for (input, output) in [
+        ("x[4]", "u1"),
+        ("x[7]", "u2"),
+        ("x[8]", "u2"),
+        ("psi_ref", "u1"),
+        ("x[4]", "sigma_h"),
+    ] {
+        let prefix = format!("{input} = 1e308: ");
+        let named = format!("\"{output}\"");
+        assert!(
+            refusals
+                .iter()
+                .any(|r| r.starts_with(&prefix) && r.contains(&named)),
+            "no refusal of {output} with {input} = 1e308 among {refusals:#?}"
+        );
+    }
+}
+
+/// Issue 11, finding 9: a serialized state with Phi_h = 0 or lambda_h = -1 (checksum recomputed)
+/// was restored and stepped with fmi2OK, although the setters and initialization refuse them.
+#[test]
+fn forged_states_with_parameters_initialization_refuses_are_refused() {
+    fmu_conformance::check_forged_parameters(
+        &subject(),
+        &SPEC,
+        &[("Phi_h", 0.0), ("lambda_h", -1.0), ("gamma_h", -1.0)],
+    )
+    .unwrap();
+}
+
+/// A forged state whose last internal value is NaN is refused by the model's own check.
+#[test]
+fn a_forged_state_with_a_non_finite_internal_value_is_refused() {
+    fmu_conformance::check_forged_internal_state(&subject(), &SPEC).unwrap();
+}
+
+/// The CE150's inputs and outputs for the conformance checks (as in its own c_abi tests).
+const CE150_SPEC: Spec = Spec {
+    input: "u1",
+    input_value: 0.6,
+    output: "x[1]",
+    calculated_output: "psi",
+    fixed_parameter: "T1",
+    invalid_value: -0.1,
+};
+
+/// The CE150 library, loaded next to FISC's (cargo builds it for this crate's tests: it is a
+/// dev-dependency that the tests never link).
+fn ce150() -> Subject {
+    let xml = fmi_export::describe::model_description::<Ce150Fmu>()
+        .unwrap()
+        .to_xml();
+    Subject::from_cargo_build("ce150_fmu", &xml).unwrap()
+}
+
+/// Issue 11, finding 11: both models used one tag at an offset inside their struct, so checking
+/// a CE150 handle given to FISC read 1,096 bytes past the end of CE150's block. Each library now
+/// refuses the other's instance by its first word, and leaves it intact.
+#[test]
+fn an_instance_of_the_other_fmu_is_refused_by_every_function() {
+    let (fisc, ce150) = (subject(), ce150());
+    fmu_conformance::check_foreign_instance(&fisc, &ce150, &CE150_SPEC).unwrap();
+    fmu_conformance::check_foreign_instance(&ce150, &fisc, &SPEC).unwrap();
 }
