@@ -31,6 +31,59 @@ pub struct FmuDeclaration<M: 'static> {
     /// An HTML fragment (equations, notes) placed in `documentation/index.html` above the
     /// generated variable tables.
     pub documentation_html: &'static str,
+    /// Model Exchange beside Co-Simulation, when the model has continuous states to offer;
+    /// `None`: a Co-Simulation-only FMU.
+    pub model_exchange: Option<ModelExchangeDeclaration>,
+}
+
+/// A model's continuous states, declared once. From this the layer derives the Model Exchange
+/// interface: the state vector of `fmi2Get/SetContinuousStates` (through the state variables'
+/// own getters and setters), one `der(NAME)` variable per state with its `derivative`
+/// attribute and a value reference after every declared Real, `<ModelStructure><Derivatives>`
+/// with dependencies, `numberOfEventIndicators` and the nominals. The derivatives themselves come
+/// from [`Model::derivatives`](crate::Model::derivatives), the same function the model's
+/// Co-Simulation step integrates, so the two interfaces cannot disagree on the physics.
+pub struct ModelExchangeDeclaration {
+    /// The state vector, in order.
+    pub states: &'static [ContinuousState],
+    /// The length of [`Model::event_indicators`](crate::Model::event_indicators)' output.
+    pub number_of_event_indicators: u32,
+}
+
+/// One continuous state.
+pub struct ContinuousState {
+    /// The declared Real variable that holds the state (with a getter and a setter).
+    pub variable: &'static str,
+    /// The variables (states, inputs, parameters) its derivative depends on.
+    pub derivative_depends_on: &'static [&'static str],
+    /// Its nominal magnitude (FMI's `nominal`; the importer scales its absolute tolerance by it).
+    pub nominal: f64,
+}
+
+impl<M> FmuDeclaration<M> {
+    /// The value reference of `der(states[i])`: after the largest declared Real value reference.
+    pub fn derivative_value_reference(&self, i: usize) -> u32 {
+        let largest = self
+            .variables
+            .iter()
+            .filter(|v| matches!(v.value, Value::Real { .. }))
+            .map(|v| v.value_reference)
+            .max()
+            .map_or(0, |vr| vr + 1);
+        largest + i as u32
+    }
+
+    /// The number of continuous states (0 without Model Exchange).
+    pub fn state_count(&self) -> usize {
+        self.model_exchange.as_ref().map_or(0, |me| me.states.len())
+    }
+
+    /// The number of event indicators (0 without Model Exchange).
+    pub fn event_indicator_count(&self) -> usize {
+        self.model_exchange
+            .as_ref()
+            .map_or(0, |me| me.number_of_event_indicators as usize)
+    }
 }
 
 /// One `<ScalarVariable>`.

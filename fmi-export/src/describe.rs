@@ -111,6 +111,20 @@ fn fingerprint<M: Model>() -> String {
         "exp|{}|{}|{}|{:?}",
         x.start_time, x.stop_time, x.step_size, x.tolerance
     );
+    // Only a Model Exchange interface adds to the text, so a Co-Simulation-only FMU keeps its
+    // GUID.
+    if let Some(me) = &d.model_exchange {
+        for state in me.states {
+            let _ = writeln!(
+                text,
+                "state|{}|{}|{}",
+                state.variable,
+                state.derivative_depends_on.join(","),
+                state.nominal
+            );
+        }
+        let _ = writeln!(text, "indicators|{}", me.number_of_event_indicators);
+    }
     text
 }
 
@@ -191,7 +205,7 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
     let model = M::new();
     let opt = |s: &str| (!s.is_empty()).then(|| s.to_string());
 
-    let model_variables = d
+    let mut model_variables: Vec<md::ScalarVariable> = d
         .variables
         .iter()
         .map(|v| md::ScalarVariable {
@@ -205,6 +219,56 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
             kind: variable_kind(&model, v),
         })
         .collect();
+    // Model Exchange: a nominal on each state, and `der(NAME)` after the declared variables.
+    let mut derivatives = Vec::new();
+    if let Some(me) = &d.model_exchange {
+        for (i, state) in me.states.iter().enumerate() {
+            let index = index_of(d, state.variable)
+                .ok_or_else(|| format!("the state \"{}\" is not a variable", state.variable))?;
+            match &mut model_variables[index as usize - 1].kind {
+                md::VariableKind::Real { nominal, .. } => {
+                    *nominal = (state.nominal != 1.0).then_some(state.nominal);
+                }
+                _ => return Err(format!("the state \"{}\" is not a Real", state.variable)),
+            }
+            let mut dependencies = Vec::with_capacity(state.derivative_depends_on.len());
+            for name in state.derivative_depends_on {
+                dependencies.push(index_of(d, name).ok_or_else(|| {
+                    format!(
+                        "der({}) depends on \"{name}\", which is not a variable",
+                        state.variable
+                    )
+                })?);
+            }
+            dependencies.sort_unstable();
+            model_variables.push(md::ScalarVariable {
+                name: format!("der({})", state.variable),
+                value_reference: d.derivative_value_reference(i),
+                description: Some(format!("time derivative of {}", state.variable)),
+                causality: Causality::Local,
+                variability: Variability::Continuous,
+                initial: None,
+                can_handle_multiple_set_per_time_instant: None,
+                kind: md::VariableKind::Real {
+                    declared_type: None,
+                    quantity: None,
+                    // The unit of a rate (unit/s) is not among the declared units: none.
+                    unit: None,
+                    display_unit: None,
+                    min: None,
+                    max: None,
+                    nominal: None,
+                    start: None,
+                    derivative: Some(index),
+                },
+            });
+            derivatives.push(md::Unknown {
+                index: model_variables.len() as u32,
+                dependencies: Some(dependencies),
+                dependencies_kind: None,
+            });
+        }
+    }
 
     let mut outputs = Vec::new();
     let mut initial_unknowns = Vec::new();
@@ -243,6 +307,15 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
         }
     }
 
+    // A derivative is calculated from the initial states: an initial unknown of Model Exchange.
+    for derivative in &derivatives {
+        initial_unknowns.push(md::Unknown {
+            index: derivative.index,
+            dependencies: None,
+            dependencies_kind: None,
+        });
+    }
+
     let x = &d.default_experiment;
     Ok(md::ModelDescription {
         fmi_version: "2.0".to_string(),
@@ -256,7 +329,10 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
         generation_tool: Some(GENERATION_TOOL.to_string()),
         generation_date_and_time: None,
         variable_naming_convention: Some("structured".to_string()),
-        number_of_event_indicators: None,
+        number_of_event_indicators: d
+            .model_exchange
+            .as_ref()
+            .map(|me| me.number_of_event_indicators),
         co_simulation: Some(md::CoSimulation {
             model_identifier: d.model_identifier.to_string(),
             needs_execution_tool: false,
@@ -272,8 +348,19 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
             provides_directional_derivative: false,
             source_files: Vec::new(),
         }),
-        has_model_exchange: false,
-        model_exchange: None,
+        has_model_exchange: d.model_exchange.is_some(),
+        // One library, one modelIdentifier for both interfaces, like the Reference FMUs.
+        model_exchange: d.model_exchange.as_ref().map(|_| md::ModelExchange {
+            model_identifier: d.model_identifier.to_string(),
+            needs_execution_tool: false,
+            // The FMU has no step events: the call is accepted but never needed.
+            completed_integrator_step_not_needed: true,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+            provides_directional_derivative: false,
+        }),
         unit_definitions: d
             .units
             .iter()
@@ -330,7 +417,7 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
         model_variables,
         model_structure: md::ModelStructure {
             outputs,
-            derivatives: Vec::new(),
+            derivatives,
             initial_unknowns,
         },
     })

@@ -249,7 +249,8 @@ pub fn get_version() -> *const c_char {
 }
 
 /// `fmi2Instantiate`: NULL (with a logged reason when a logger exists) on a NULL callback struct
-/// or instance name, on Model Exchange, or on a GUID that is not this FMU's.
+/// or instance name, on Model Exchange for a model that declares no continuous states, or on a
+/// GUID that is not this FMU's.
 ///
 /// # Safety
 /// Pointer arguments must be NULL or valid per the FMI 2.0 standard for the duration of the call.
@@ -284,13 +285,24 @@ pub unsafe fn instantiate<M: Model>(
             return None;
         }
         let identifier = M::declaration().model_identifier;
-        if fmu_type != fmi2Type::CoSimulation {
-            refuse(format!(
-                "{identifier} is a Co-Simulation FMU; fmuType {} (Model Exchange) is not supported",
-                fmu_type.0
-            ));
-            return None;
-        }
+        let model_exchange = match fmu_type {
+            fmi2Type::CoSimulation => false,
+            fmi2Type::ModelExchange if M::declaration().model_exchange.is_some() => true,
+            fmi2Type::ModelExchange => {
+                refuse(format!(
+                    "{identifier} is a Co-Simulation FMU; fmuType 0 (Model Exchange) is not \
+                     supported"
+                ));
+                return None;
+            }
+            other => {
+                refuse(format!(
+                    "fmuType {} is neither Model Exchange nor Co-Simulation",
+                    other.0
+                ));
+                return None;
+            }
+        };
         let expected = describe::guid::<M>();
         // SAFETY: NULL or a NUL-terminated string valid during this call.
         match unsafe { c_str(guid) } {
@@ -304,10 +316,21 @@ pub unsafe fn instantiate<M: Model>(
                 return None;
             }
         }
+        let instance = if model_exchange {
+            match Instance::<M>::model_exchange_states() {
+                Ok(states) => Instance::<M>::new_model_exchange(logger, states),
+                Err(message) => {
+                    refuse(message);
+                    return None;
+                }
+            }
+        } else {
+            Instance::<M>::new(logger)
+        };
         let handle = Box::new(Handle {
             tag: handle_tag::<M>(),
             guid: expected,
-            instance: Instance::<M>::new(logger),
+            instance,
         });
         Some(Box::into_raw(handle) as fmi2Component)
     });
@@ -933,4 +956,216 @@ pub unsafe fn get_string_status<M: Model>(
         unsafe { out_ref(value, "value") }?;
         Err(CallError::discard(NO_PENDING))
     })
+}
+
+// ---- Model Exchange ----------------------------------------------------------------------------
+
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::EnterEventMode, |h| {
+        h.instance.enter_event_mode()
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]); `event_info` is NULL or valid for a write.
+pub unsafe fn new_discrete_states<M: Model>(
+    c: fmi2Component,
+    event_info: *mut fmi2EventInfo,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::NewDiscreteStates, |h| {
+        // SAFETY: NULL or valid for a write, per this function's contract.
+        let out = unsafe { out_ref(event_info, "eventInfo") }?;
+        *out = h.instance.new_discrete_states()?;
+        Ok(())
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::EnterContinuousTimeMode, |h| {
+        h.instance.enter_continuous_time_mode()
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]); the two out-pointers are NULL or valid
+/// for a write.
+pub unsafe fn completed_integrator_step<M: Model>(
+    c: fmi2Component,
+    _no_set_fmu_state_prior_to_current_point: fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate_simulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::CompletedIntegratorStep, |h| {
+        // SAFETY: NULL or valid for a write, per this function's contract.
+        let (event, terminate) = unsafe {
+            (
+                out_ref(enter_event_mode, "enterEventMode")?,
+                out_ref(terminate_simulation, "terminateSimulation")?,
+            )
+        };
+        let (enter, stop) = h.instance.completed_integrator_step()?;
+        *event = if enter { fmi2True } else { fmi2False };
+        *terminate = if stop { fmi2True } else { fmi2False };
+        Ok(())
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]).
+pub unsafe fn set_time<M: Model>(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::SetTime, |h| h.instance.set_time(time))
+}
+
+/// The state-vector calls take `nx`: checked against the FMU's number of states before the
+/// host's array is touched.
+fn check_nx<M: Model>(nx: usize) -> CallResult {
+    let states = M::declaration().state_count();
+    if nx == states {
+        Ok(())
+    } else {
+        Err(CallError::error(format!(
+            "nx = {nx}, but this FMU has {states} continuous states"
+        )))
+    }
+}
+
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]); `x` is NULL or points to `nx` values.
+pub unsafe fn set_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, Call::SetContinuousStates, |h| {
+        check_nx::<M>(nx)?;
+        // SAFETY: the host promises nx values (nx is the FMU's number of states, checked above).
+        let x = unsafe { slice_in(x, nx, "x") }?;
+        h.instance.set_continuous_states(x)
+    })
+}
+
+/// One of the calls that fill a vector of `n` reals (states, derivatives, indicators, nominals).
+///
+/// # Safety
+/// `c` is NULL or a live component; `out` is NULL or points to `n` writable values.
+unsafe fn fill<M: Model>(
+    c: fmi2Component,
+    call: Call,
+    out: *mut fmi2Real,
+    n: usize,
+    expected: usize,
+    what: &'static str,
+    body: fn(&mut Instance<M>, &mut [f64]) -> CallResult,
+) -> fmi2Status {
+    // SAFETY: `c` is NULL or a live component, per this function's contract.
+    let handle = unsafe { handle_of::<M>(c) };
+    guard(handle, call, |h| {
+        if n != expected {
+            return Err(CallError::error(format!(
+                "{what} = {n}, but this FMU has {expected}"
+            )));
+        }
+        // SAFETY: the host promises n writable values (n is what the FMU has, checked above).
+        let out = unsafe { slice_out(out, n, "the output array") }?;
+        body(&mut h.instance, out)
+    })
+}
+
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]); `dx` is NULL or points to `nx` values.
+pub unsafe fn get_derivatives<M: Model>(
+    c: fmi2Component,
+    dx: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    let states = M::declaration().state_count();
+    // SAFETY: forwarded under this function's contract.
+    unsafe {
+        fill::<M>(c, Call::GetDerivatives, dx, nx, states, "nx", |i, out| {
+            i.get_derivatives(out)
+        })
+    }
+}
+
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]); `z` is NULL or points to `ni` values.
+pub unsafe fn get_event_indicators<M: Model>(
+    c: fmi2Component,
+    z: *mut fmi2Real,
+    ni: usize,
+) -> fmi2Status {
+    let indicators = M::declaration().event_indicator_count();
+    // SAFETY: forwarded under this function's contract.
+    unsafe {
+        fill::<M>(
+            c,
+            Call::GetEventIndicators,
+            z,
+            ni,
+            indicators,
+            "ni",
+            |i, out| i.get_event_indicators(out),
+        )
+    }
+}
+
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]); `x` is NULL or points to `nx` values.
+pub unsafe fn get_continuous_states<M: Model>(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    let states = M::declaration().state_count();
+    // SAFETY: forwarded under this function's contract.
+    unsafe {
+        fill::<M>(
+            c,
+            Call::GetContinuousStates,
+            x,
+            nx,
+            states,
+            "nx",
+            |i, out| i.get_continuous_states(out),
+        )
+    }
+}
+
+/// # Safety
+/// `c` is NULL or a live component (see [`handle_of`]); `x_nominal` is NULL or points to `nx`
+/// values.
+pub unsafe fn get_nominals_of_continuous_states<M: Model>(
+    c: fmi2Component,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    let states = M::declaration().state_count();
+    // SAFETY: forwarded under this function's contract.
+    unsafe {
+        fill::<M>(
+            c,
+            Call::GetNominalsOfContinuousStates,
+            x_nominal,
+            nx,
+            states,
+            "nx",
+            |i, out| i.get_nominals_of_continuous_states(out),
+        )
+    }
 }

@@ -22,6 +22,8 @@ use crate::model::Model;
 use crate::snapshot::{STOP_TOLERANCE, Snapshot};
 use crate::state_machine::MachineState;
 
+mod model_exchange;
+
 /// Why a call failed: the status to return and the message to log.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CallError {
@@ -134,6 +136,9 @@ fn real_outputs<M>(variables: &[Variable<M>]) -> Vec<(RealGetter<M>, u32)> {
 /// A Real variable's setter.
 type RealSetter<M> = fn(&mut M, f64);
 
+/// The getter and setter of one continuous state (Model Exchange).
+pub type StateAccessors<M> = (fn(&M) -> f64, fn(&mut M, f64));
+
 /// See `Instance::plain_real_inputs`.
 fn plain_real_inputs<M>(variables: &[Variable<M>]) -> Vec<Option<RealSetter<M>>> {
     let mut table = Vec::new();
@@ -197,10 +202,70 @@ pub struct Instance<M: Model> {
     /// Addresses of the FMU states this instance handed out and has not freed: a pointer the host
     /// passes back is checked against this list before it is dereferenced.
     pub(crate) fmu_states: Vec<usize>,
+    /// Instantiated as Model Exchange (else Co-Simulation).
+    model_exchange: bool,
+    /// Model Exchange: the getter and setter of each declared continuous state, in order.
+    states: Vec<(RealGetter<M>, RealSetter<M>)>,
+    /// Model Exchange: room for the derivatives, for `fmi2GetReal` of a `der(...)` variable.
+    derivatives: Vec<f64>,
 }
 
 impl<M: Model> Instance<M> {
+    /// A Co-Simulation instance.
     pub fn new(logger: Logger) -> Self {
+        Self::with_interface(logger, false, Vec::new())
+    }
+
+    /// A Model Exchange instance, with the state accessors of
+    /// [`model_exchange_states`](Self::model_exchange_states).
+    pub fn new_model_exchange(
+        logger: Logger,
+        states: Vec<StateAccessors<M>>,
+    ) -> Self {
+        Self::with_interface(logger, true, states)
+    }
+
+    /// The getter and setter of each declared continuous state; `Err` when the model declares
+    /// no Model Exchange interface or a state that is not a Real variable with a setter (a
+    /// declaration bug the FMUs' tests catch).
+    pub fn model_exchange_states() -> Result<Vec<StateAccessors<M>>, String> {
+        let declaration = M::declaration();
+        let Some(me) = &declaration.model_exchange else {
+            return Err(format!(
+                "{} is a Co-Simulation FMU; it declares no Model Exchange interface",
+                declaration.model_identifier
+            ));
+        };
+        let mut states = Vec::with_capacity(me.states.len());
+        for state in me.states {
+            let accessors = declaration
+                .variables
+                .iter()
+                .find(|v| v.name == state.variable)
+                .and_then(|v| match v.value {
+                    Value::Real {
+                        get,
+                        set: Some(set),
+                        ..
+                    } => Some((get, set)),
+                    _ => None,
+                })
+                .ok_or_else(|| {
+                    format!(
+                        "the continuous state \"{}\" is not a Real variable with a setter",
+                        state.variable
+                    )
+                })?;
+            states.push(accessors);
+        }
+        Ok(states)
+    }
+
+    fn with_interface(
+        logger: Logger,
+        model_exchange: bool,
+        states: Vec<(RealGetter<M>, RealSetter<M>)>,
+    ) -> Self {
         let declaration = M::declaration();
         Self {
             logger,
@@ -216,7 +281,16 @@ impl<M: Model> Instance<M> {
             plain_real_inputs: plain_real_inputs(declaration.variables),
             declaration,
             fmu_states: Vec::new(),
+            // Also for Co-Simulation: the `der(...)` variables are readable in either interface.
+            derivatives: vec![0.0; declaration.state_count()],
+            model_exchange,
+            states,
         }
+    }
+
+    /// Instantiated as Model Exchange.
+    pub fn is_model_exchange(&self) -> bool {
+        self.model_exchange
     }
 
     pub fn state(&self) -> MachineState {
@@ -267,9 +341,19 @@ impl<M: Model> Instance<M> {
         initialized
             .initialize(self.start_time)
             .map_err(CallError::error)?;
+        if self.model_exchange {
+            initialized
+                .check_model_exchange()
+                .map_err(CallError::error)?;
+        }
         self.model = initialized;
         self.outputs_dirty = true;
-        self.state = MachineState::StepComplete;
+        // Model Exchange leaves initialization for the event mode (FMI 2.0.4, section 3.2.3).
+        self.state = if self.model_exchange {
+            MachineState::EventMode
+        } else {
+            MachineState::StepComplete
+        };
         self.log_event(&format!("initialized at t = {}", self.start_time));
         Ok(())
     }
@@ -333,7 +417,11 @@ impl<M: Model> Instance<M> {
     /// FMU has variables of that type: checked before the host's arrays are touched, so that a
     /// huge `nvr` costs nothing.
     pub fn check_batch_size(&self, base_type: BaseType, n: usize) -> CallResult {
-        let count = self.index.count(base_type);
+        let mut count = self.index.count(base_type);
+        if base_type == BaseType::Real {
+            // The derived `der(...)` variables.
+            count += self.declaration.state_count();
+        }
         if n <= count {
             return Ok(());
         }
@@ -346,7 +434,10 @@ impl<M: Model> Instance<M> {
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
         self.refresh_outputs();
         for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            let i = lookup(&self.index.real, *vr).ok_or_else(|| Self::unknown("Real", *vr))?;
+            let Some(i) = lookup(&self.index.real, *vr) else {
+                *slot = self.derivative_variable(*vr)?;
+                continue;
+            };
             if let Value::Real { get, .. } = self.declaration.variables[i].value {
                 let value = get(&self.model);
                 if !value.is_finite() {
@@ -404,14 +495,22 @@ impl<M: Model> Instance<M> {
                     _ => Some("it is calculated by the FMU"),
                 }
             }
-            (MachineState::StepComplete, Causality::Parameter)
+            (MachineState::StepComplete | MachineState::EventMode, Causality::Parameter)
                 if variable.variability == Variability::Tunable =>
             {
                 None
             }
-            (MachineState::StepComplete, Causality::Parameter) => {
-                Some("it is a fixed parameter and initialization has ended")
+            (MachineState::ContinuousTimeMode, Causality::Parameter)
+                if variable.variability == Variability::Tunable =>
+            {
+                Some("tunable parameters change in event mode only")
             }
+            (
+                MachineState::StepComplete
+                | MachineState::EventMode
+                | MachineState::ContinuousTimeMode,
+                Causality::Parameter,
+            ) => Some("it is a fixed parameter and initialization has ended"),
             _ => Some("only inputs and tunable parameters can be set after initialization"),
         };
         match reason {
@@ -453,8 +552,12 @@ impl<M: Model> Instance<M> {
         values: &[T],
         setter: SetterOf<M, T>,
     ) -> CallResult {
-        let rollback = (touches_parameter && self.state == MachineState::StepComplete)
-            .then(|| self.model.clone());
+        let rollback = (touches_parameter
+            && matches!(
+                self.state,
+                MachineState::StepComplete | MachineState::EventMode
+            ))
+        .then(|| self.model.clone());
         let table = table(&self.index);
         for (&vr, &value) in vrs.iter().zip(values) {
             if let Some(set) =
@@ -627,6 +730,22 @@ impl<M: Model> Instance<M> {
         snapshot
             .validate()
             .map_err(|message| CallError::error(format!("the FMU state is refused: {message}")))?;
+        let model_exchange_state = matches!(
+            snapshot.machine_state,
+            MachineState::EventMode | MachineState::ContinuousTimeMode
+        );
+        let co_simulation_state = matches!(
+            snapshot.machine_state,
+            MachineState::StepComplete | MachineState::StepFailed | MachineState::StepCanceled
+        );
+        if (self.model_exchange && co_simulation_state)
+            || (!self.model_exchange && model_exchange_state)
+        {
+            return Err(CallError::error(format!(
+                "the FMU state is refused: it was taken in state {} of the other interface",
+                snapshot.machine_state
+            )));
+        }
         self.model = snapshot.model.clone();
         self.time = snapshot.time;
         self.start_time = snapshot.start_time;

@@ -1,8 +1,9 @@
-//! The FMI 2.0 Co-Simulation export layer.
+//! The FMI 2.0 export layer: Co-Simulation, and Model Exchange for models that declare
+//! continuous states.
 //!
 //! A model crate implements [`Model`] for an adapter type and declares its variables once in an
 //! [`FmuDeclaration`]. From that one declaration this crate derives
-//! - the C ABI: [`export_fmi2!`] emits every FMI 2.0 CS function for the type, each going through
+//! - the C ABI: [`export_fmi2!`] emits every FMI 2.0 function for the type, each going through
 //!   the one guard of [`ffi`] (state machine table, pointer checks, panic catching, logging);
 //! - the `modelDescription.xml` and the HTML documentation ([`describe`]);
 //! - the GUID (a hash of the interface, [`describe::guid`]).
@@ -27,8 +28,8 @@ pub use snapshot::{StateReader, StateWriter};
 #[doc(hidden)]
 pub use fmi2_abi as abi;
 
-/// Emits the 34 FMI 2.0 Co-Simulation functions for `$model` (a type implementing [`Model`]),
-/// under their standard C names. Invoke it once, in the FMU's `cdylib` crate only: a library
+/// Emits the 44 FMI 2.0 functions (the 34 of Co-Simulation and the 10 of Model Exchange) for
+/// `$model` (a type implementing [`Model`]), under their standard C names. Invoke it once, in the FMU's `cdylib` crate only: a library
 /// that links two models must not export both.
 #[macro_export]
 macro_rules! export_fmi2 {
@@ -361,6 +362,94 @@ macro_rules! export_fmi2 {
             ) -> fmi2Status {
                 // SAFETY: forwarded under the FMI pointer contract the caller accepted.
                 unsafe { ffi::get_string_status::<M>(c, kind, value) }
+            }
+
+            // ---- Model Exchange (refused by the state table on a Co-Simulation instance;
+            // a model without continuous states is never instantiated as Model Exchange) ----
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::enter_event_mode::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(
+                c: fmi2Component,
+                event_info: *mut fmi2EventInfo,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::new_discrete_states::<M>(c, event_info) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::enter_continuous_time_mode::<M>(c) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+                c: fmi2Component,
+                no_set_fmu_state_prior_to_current_point: fmi2Boolean,
+                enter_event_mode: *mut fmi2Boolean,
+                terminate_simulation: *mut fmi2Boolean,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe {
+                    ffi::completed_integrator_step::<M>(
+                        c,
+                        no_set_fmu_state_prior_to_current_point,
+                        enter_event_mode,
+                        terminate_simulation,
+                    )
+                }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::set_time::<M>(c, time) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(
+                c: fmi2Component,
+                x: *const fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::set_continuous_states::<M>(c, x, nx) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetDerivatives(
+                c: fmi2Component,
+                derivatives: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_derivatives::<M>(c, derivatives, nx) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(
+                c: fmi2Component,
+                indicators: *mut fmi2Real,
+                ni: usize,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_event_indicators::<M>(c, indicators, ni) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(
+                c: fmi2Component,
+                x: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_continuous_states::<M>(c, x, nx) }
+            }
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+                c: fmi2Component,
+                x_nominal: *mut fmi2Real,
+                nx: usize,
+            ) -> fmi2Status {
+                // SAFETY: forwarded under the FMI pointer contract the caller accepted.
+                unsafe { ffi::get_nominals_of_continuous_states::<M>(c, x_nominal, nx) }
             }
         }
     };

@@ -4,7 +4,8 @@
 use crate::declaration::FmuDeclaration;
 use crate::snapshot::{StateReader, StateWriter};
 
-/// A co-simulation model the export layer can wrap.
+/// A model the export layer can wrap: Co-Simulation always, Model Exchange too when its
+/// declaration has continuous states.
 ///
 /// Contract, which the export layer relies on:
 /// - `new` builds the model with every variable at its start value;
@@ -53,6 +54,29 @@ pub trait Model: Clone + Send + Sized + 'static {
     /// `fmi2SetFMUstate` and `fmi2DeSerializeFMUstate` (an `Err` refuses the state). The
     /// default accepts: right for a model whose whole state is its variables.
     fn validate_internal_state(&self) -> Result<(), String> {
+        Ok(())
+    }
+
+    // ---- Model Exchange (used only when the declaration has `model_exchange`) -------------
+
+    /// The time derivatives of the declared continuous states, in their order, at the current
+    /// state and inputs (after `compute_outputs`). `dx` has the length of the declared states.
+    /// The same function as the one the model's `do_step` integrates. Must not allocate.
+    fn derivatives(&self, dx: &mut [f64]) -> Result<(), String> {
+        let _ = dx;
+        Err("this model declares no continuous states".to_string())
+    }
+
+    /// The event indicators (their number is declared), at the current state and inputs.
+    fn event_indicators(&self, z: &mut [f64]) -> Result<(), String> {
+        let _ = z;
+        Ok(())
+    }
+
+    /// Whether the model, as parametrized, can run under Model Exchange: called at
+    /// `fmi2ExitInitializationMode` of a Model Exchange instance (an `Err` refuses it), e.g. for
+    /// a law that is discontinuous in the state.
+    fn check_model_exchange(&self) -> Result<(), String> {
         Ok(())
     }
 }

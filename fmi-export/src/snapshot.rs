@@ -337,6 +337,8 @@ impl<M: Model> Snapshot<M> {
                 | MachineState::StepFailed
                 | MachineState::StepCanceled
                 | MachineState::Terminated
+                | MachineState::EventMode
+                | MachineState::ContinuousTimeMode
         );
         if initialized {
             self.model.validate().map_err(|message| {

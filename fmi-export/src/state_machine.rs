@@ -1,11 +1,18 @@
-//! The FMI 2.0 Co-Simulation state machine (FMI 2.0.4, section 4.2.4) as one table: for every
-//! call, the set of states it is allowed in. The guard in [`crate::ffi`] consults it before any
-//! call reaches the instance; nothing else decides.
+//! The FMI 2.0 state machines of Co-Simulation (FMI 2.0.4, section 4.2.4) and Model Exchange
+//! (section 3.2.3) as one table: for every call, the set of states it is allowed in. The guard in
+//! [`crate::ffi`] consults it before any call reaches the instance; nothing else decides.
+//!
+//! The two interfaces share `instantiated`, `initializationMode`, `terminated`, `error` and
+//! `fatal`; a Co-Simulation instance leaves initialization for `stepComplete`, a Model Exchange
+//! instance for `eventMode`, so a call of one interface is refused on an instance of the other
+//! by the same table (`fmi2DoStep` is allowed in `stepComplete` only, `fmi2SetTime` in the two
+//! Model Exchange modes only).
 
 use std::fmt;
 
-/// The states of a Co-Simulation instance. `startAndEnd` has no instance, and `stepInProgress`
-/// never occurs: our `fmi2DoStep` is synchronous.
+/// The states of an instance. `startAndEnd` has no instance, and `stepInProgress` never occurs:
+/// our `fmi2DoStep` is synchronous. The last two are the Model Exchange modes (appended, so that
+/// the codes of serialized FMU states stay what they were).
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 pub enum MachineState {
     Instantiated,
@@ -16,6 +23,8 @@ pub enum MachineState {
     Terminated,
     Error,
     Fatal,
+    EventMode,
+    ContinuousTimeMode,
 }
 
 impl MachineState {
@@ -34,6 +43,8 @@ impl MachineState {
             MachineState::Terminated => "terminated",
             MachineState::Error => "error",
             MachineState::Fatal => "fatal",
+            MachineState::EventMode => "eventMode",
+            MachineState::ContinuousTimeMode => "continuousTimeMode",
         }
     }
 
@@ -54,7 +65,7 @@ impl fmt::Display for MachineState {
     }
 }
 
-const ALL_STATES: [MachineState; 8] = [
+const ALL_STATES: [MachineState; 10] = [
     MachineState::Instantiated,
     MachineState::InitializationMode,
     MachineState::StepComplete,
@@ -63,6 +74,8 @@ const ALL_STATES: [MachineState; 8] = [
     MachineState::Terminated,
     MachineState::Error,
     MachineState::Fatal,
+    MachineState::EventMode,
+    MachineState::ContinuousTimeMode,
 ];
 
 /// A set of states, as a bit mask.
@@ -106,8 +119,18 @@ const ANY_BUT_FATAL: StateMask = StateMask::of(&[
     StepCanceled,
     Terminated,
     Error,
+    EventMode,
+    ContinuousTimeMode,
 ]);
-const SETTERS: StateMask = StateMask::of(&[Instantiated, InitializationMode, StepComplete]);
+/// Which variable may be set in which of these states is `Instance::check_settable`'s business
+/// (inputs in both Model Exchange modes, tunable parameters in event mode only).
+const SETTERS: StateMask = StateMask::of(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    EventMode,
+    ContinuousTimeMode,
+]);
 const GETTERS: StateMask = StateMask::of(&[
     InitializationMode,
     StepComplete,
@@ -115,7 +138,11 @@ const GETTERS: StateMask = StateMask::of(&[
     StepCanceled,
     Terminated,
     Error,
+    EventMode,
+    ContinuousTimeMode,
 ]);
+/// Model Exchange: the modes after initialization, and the two states a run ends in.
+const ME_RESULTS: StateMask = StateMask::of(&[EventMode, ContinuousTimeMode, Terminated, Error]);
 const STATUS: StateMask = StateMask::of(&[StepComplete, StepFailed, StepCanceled, Terminated]);
 
 /// The FMI functions that take an instance.
@@ -152,6 +179,16 @@ pub enum Call {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominalsOfContinuousStates,
 }
 
 impl Call {
@@ -189,10 +226,20 @@ impl Call {
             Call::GetIntegerStatus => "fmi2GetIntegerStatus",
             Call::GetBooleanStatus => "fmi2GetBooleanStatus",
             Call::GetStringStatus => "fmi2GetStringStatus",
+            Call::EnterEventMode => "fmi2EnterEventMode",
+            Call::NewDiscreteStates => "fmi2NewDiscreteStates",
+            Call::EnterContinuousTimeMode => "fmi2EnterContinuousTimeMode",
+            Call::CompletedIntegratorStep => "fmi2CompletedIntegratorStep",
+            Call::SetTime => "fmi2SetTime",
+            Call::SetContinuousStates => "fmi2SetContinuousStates",
+            Call::GetDerivatives => "fmi2GetDerivatives",
+            Call::GetEventIndicators => "fmi2GetEventIndicators",
+            Call::GetContinuousStates => "fmi2GetContinuousStates",
+            Call::GetNominalsOfContinuousStates => "fmi2GetNominalsOfContinuousStates",
         }
     }
 
-    /// The states this call is allowed in (FMI 2.0.4, table in section 4.2.4).
+    /// The states this call is allowed in (FMI 2.0.4, the tables of sections 4.2.4 and 3.2.3).
     pub fn allowed_states(self) -> StateMask {
         match self {
             Call::SetDebugLogging
@@ -206,7 +253,9 @@ impl Call {
             | Call::DeSerializeFmuState => ANY_BUT_FATAL,
             Call::SetupExperiment | Call::EnterInitializationMode => StateMask::of(&[Instantiated]),
             Call::ExitInitializationMode => StateMask::of(&[InitializationMode]),
-            Call::Terminate => StateMask::of(&[StepComplete, StepFailed]),
+            Call::Terminate => {
+                StateMask::of(&[StepComplete, StepFailed, EventMode, ContinuousTimeMode])
+            }
             Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => GETTERS,
             Call::GetDirectionalDerivative => GETTERS,
             Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => SETTERS,
@@ -222,6 +271,29 @@ impl Call {
             | Call::GetIntegerStatus
             | Call::GetBooleanStatus
             | Call::GetStringStatus => STATUS,
+            Call::EnterEventMode => StateMask::of(&[EventMode, ContinuousTimeMode]),
+            Call::NewDiscreteStates | Call::EnterContinuousTimeMode => StateMask::of(&[EventMode]),
+            Call::CompletedIntegratorStep | Call::SetContinuousStates => {
+                StateMask::of(&[ContinuousTimeMode])
+            }
+            Call::SetTime => StateMask::of(&[EventMode, ContinuousTimeMode]),
+            // Our models derive derivatives and indicators from initialized parameters: not in
+            // initialization mode (where the standard makes them optional).
+            Call::GetDerivatives | Call::GetEventIndicators => ME_RESULTS,
+            Call::GetContinuousStates => StateMask::of(&[
+                InitializationMode,
+                EventMode,
+                ContinuousTimeMode,
+                Terminated,
+                Error,
+            ]),
+            Call::GetNominalsOfContinuousStates => StateMask::of(&[
+                Instantiated,
+                EventMode,
+                ContinuousTimeMode,
+                Terminated,
+                Error,
+            ]),
         }
     }
 }
@@ -253,5 +325,44 @@ mod tests {
             Call::SetupExperiment.allowed_states().names(),
             "instantiated"
         );
+    }
+
+    #[test]
+    fn each_interface_refuses_the_other_interfaces_calls() {
+        // A Model Exchange instance is never in stepComplete, a Co-Simulation one never in the
+        // two modes: the table alone keeps the interfaces apart.
+        for state in [EventMode, ContinuousTimeMode] {
+            assert!(!Call::DoStep.allowed_states().contains(state));
+            assert!(!Call::GetStatus.allowed_states().contains(state));
+        }
+        for call in [
+            Call::EnterEventMode,
+            Call::NewDiscreteStates,
+            Call::EnterContinuousTimeMode,
+            Call::CompletedIntegratorStep,
+            Call::SetTime,
+            Call::SetContinuousStates,
+            Call::GetDerivatives,
+            Call::GetEventIndicators,
+        ] {
+            assert!(!call.allowed_states().contains(StepComplete), "{call:?}");
+            assert!(!call.allowed_states().contains(Instantiated), "{call:?}");
+        }
+        assert!(
+            !Call::GetDerivatives
+                .allowed_states()
+                .contains(InitializationMode)
+        );
+        assert!(
+            Call::SetContinuousStates
+                .allowed_states()
+                .contains(ContinuousTimeMode)
+        );
+        assert!(
+            !Call::SetContinuousStates
+                .allowed_states()
+                .contains(EventMode)
+        );
+        assert!(Call::Terminate.allowed_states().contains(EventMode));
     }
 }

@@ -57,6 +57,7 @@ static WIDE: FmuDeclaration<Wide> = FmuDeclaration {
         tolerance: None,
     },
     documentation_html: "<p>wide</p>",
+    model_exchange: None,
 };
 
 impl Model for Wide {

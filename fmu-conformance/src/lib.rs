@@ -13,6 +13,7 @@
 
 pub mod allocations;
 pub mod deserializer;
+pub mod model_exchange;
 pub mod sequences;
 
 use std::ffi::CString;
@@ -201,7 +202,8 @@ fn revive(
     Ok(())
 }
 
-/// `fmi2Instantiate` refuses a wrong GUID, Model Exchange and a NULL callback struct (NULL).
+/// `fmi2Instantiate` refuses a wrong GUID, an unknown fmuType, a NULL callback struct and, for
+/// an FMU without `<ModelExchange>`, Model Exchange (NULL).
 pub fn check_instantiate_refusals(subject: &Subject) -> Result<(), String> {
     let f = subject.fmu.functions();
     let name = CString::new("refused").map_err(|e| e.to_string())?;
@@ -215,11 +217,15 @@ pub fn check_instantiate_refusals(subject: &Subject) -> Result<(), String> {
         stepFinished: None,
         componentEnvironment: ptr::null_mut(),
     };
-    let cases: [(&str, &CString, fmi2Type, *const fmi2CallbackFunctions); 3] = [
+    let mut cases: Vec<(&str, &CString, fmi2Type, *const fmi2CallbackFunctions)> = vec![
         ("a wrong GUID", &wrong, fmi2Type::CoSimulation, &callbacks),
-        ("Model Exchange", &guid, fmi2Type::ModelExchange, &callbacks),
         ("NULL callbacks", &guid, fmi2Type::CoSimulation, ptr::null()),
+        ("fmuType 7", &guid, fmi2Type(7), &callbacks),
     ];
+    // An FMU without <ModelExchange> must refuse that interface.
+    if subject.model_description().model_exchange.is_none() {
+        cases.push(("Model Exchange", &guid, fmi2Type::ModelExchange, &callbacks));
+    }
     for (what, guid, kind, functions) in cases {
         // SAFETY: every pointer is a live NUL-terminated string or NULL where the check wants it;
         // the FMU must not keep `functions` beyond the call.
@@ -1119,6 +1125,11 @@ macro_rules! c_abi_tests {
         #[test]
         fn instantiate_refuses_wrong_guid_model_exchange_and_null_callbacks() {
             $crate::check_instantiate_refusals(&$subject).unwrap();
+        }
+
+        #[test]
+        fn model_exchange_follows_its_state_machine_and_refuses_misuse() {
+            $crate::model_exchange::check_model_exchange(&$subject).unwrap();
         }
 
         #[test]

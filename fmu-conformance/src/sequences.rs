@@ -13,9 +13,9 @@
 //! - `fmi2GetReal` never answers `fmi2OK` with a non-finite value;
 //! - `fmi2Reset` always succeeds, and after the sequence the instance runs a full life cycle.
 
+use fmi_import::{FmiError, FmuState};
 use fmi2_abi::*;
 use model_description::{BaseType, Causality};
-use fmi_import::{FmiError, FmuState};
 
 use crate::{Spec, Subject, payload_start, reseal, revive};
 

@@ -718,6 +718,7 @@ static DECLARATION: FmuDeclaration<FiscFmu> = FmuDeclaration {
         tolerance: None,
     },
     documentation_html: DOCUMENTATION_HTML,
+    model_exchange: None,
 };
 
 /// The model-specific part of `documentation/index.html`.

@@ -419,6 +419,7 @@ static DECLARATION: FmuDeclaration<PidFmu> = FmuDeclaration {
         tolerance: None,
     },
     documentation_html: DOCUMENTATION_HTML,
+    model_exchange: None,
 };
 
 /// The model-specific part of `documentation/index.html`.

@@ -1,6 +1,8 @@
-//! The CE150 as an FMI 2.0 Co-Simulation model: [`Ce150Fmu`] implements [`fmi_export::Model`] over
-//! the plain physics of [`crate::model`], and [`CE150_DECLARATION`] is its whole interface
-//! (variables with accessors, units, default experiment, documentation).
+//! The CE150 as an FMI 2.0 model, Co-Simulation and Model Exchange in one FMU: [`Ce150Fmu`]
+//! implements [`fmi_export::Model`] over the plain physics of [`crate::model`], and
+//! [`CE150_DECLARATION`] is its whole interface (variables with accessors, units, default
+//! experiment, documentation, and the nine continuous states for Model Exchange, whose
+//! derivatives are the same [`crate::model::derivatives`] that the Co-Simulation RK4 integrates).
 //!
 //! # Variables and value references
 //!
@@ -29,11 +31,12 @@
 //! is committed only if every state is finite at the end.
 
 use fmi_export::{
-    Causality, DefaultExperimentDeclaration, FmuDeclaration, Initial, Model, StateReader,
-    StateWriter, UnitDeclaration, Value, Variability, Variable,
+    Causality, ContinuousState, DefaultExperimentDeclaration, FmuDeclaration, Initial, Model,
+    ModelExchangeDeclaration, StateReader, StateWriter, UnitDeclaration, Value, Variability,
+    Variable,
 };
 
-use crate::model::{Ce150Inputs, Ce150Parameters, STATE_DIM, State, integrate};
+use crate::model::{Ce150Inputs, Ce150Parameters, STATE_DIM, State, derivatives, integrate};
 
 /// The CE150 plant as an FMU model: parameters, inputs, state and the current time.
 #[derive(Clone, Debug, PartialEq)]
@@ -487,7 +490,37 @@ pub static CE150_DECLARATION: FmuDeclaration<Ce150Fmu> = FmuDeclaration {
         tolerance: None,
     },
     documentation_html: DOCUMENTATION_HTML,
+    model_exchange: Some(ModelExchangeDeclaration {
+        states: &STATES,
+        number_of_event_indicators: 0,
+    }),
 };
+
+/// The nine states of (4.1) for Model Exchange, with what each derivative depends on (states and
+/// inputs, read off [`crate::model::derivatives`]). No event indicators: the clipping of the
+/// commands is continuous, and nothing else switches.
+static STATES: [ContinuousState; STATE_DIM] = [
+    state("x[1]", &["x[2]"]),
+    state("x[2]", &["x[1]", "x[2]", "x[3]", "x[6]", "u1", "d_psi"]),
+    state("x[3]", &["x[3]", "x[4]"]),
+    state("x[4]", &["x[4]", "u1"]),
+    state("x[5]", &["x[6]"]),
+    state("x[6]", &["x[6]", "x[7]", "x[9]", "u1", "d_phi"]),
+    state("x[7]", &["x[7]", "x[8]"]),
+    state("x[8]", &["x[8]", "u2"]),
+    state("x[9]", &["x[9]", "u1"]),
+];
+
+const fn state(
+    variable: &'static str,
+    derivative_depends_on: &'static [&'static str],
+) -> ContinuousState {
+    ContinuousState {
+        variable,
+        derivative_depends_on,
+        nominal: 1.0,
+    }
+}
 
 type RealGetter = fn(&Ce150Fmu) -> f64;
 type RealSetter = fn(&mut Ce150Fmu, f64);
@@ -559,6 +592,20 @@ impl Model for Ce150Fmu {
 
     fn initialize(&mut self, start_time: f64) -> Result<(), String> {
         self.time = start_time;
+        Ok(())
+    }
+
+    /// (4.1) at the current state and inputs: the function `do_step`'s RK4 integrates.
+    fn derivatives(&self, dx: &mut [f64]) -> Result<(), String> {
+        let i = &self.inputs;
+        let rates = derivatives(&self.params, &self.x, i.u1, i.u2, i.d_psi, i.d_phi);
+        if dx.len() != rates.len() {
+            return Err(format!(
+                "{} derivatives asked, the CE150 has 9 states",
+                dx.len()
+            ));
+        }
+        dx.copy_from_slice(&rates);
         Ok(())
     }
 

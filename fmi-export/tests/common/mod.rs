@@ -175,6 +175,7 @@ static DECLARATION: FmuDeclaration<Lag> = FmuDeclaration {
         tolerance: None,
     },
     documentation_html: "<p>lag</p>",
+    model_exchange: None,
 };
 
 impl Model for Lag {
