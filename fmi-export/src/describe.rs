@@ -307,7 +307,27 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
         }
     }
 
-    // A derivative is calculated from the initial states: an initial unknown of Model Exchange.
+    // Model Exchange: a state whose start the FMU calculates, and every derivative, is an
+    // initial unknown (FMI 2.0.4, section 2.2.8).
+    if let Some(me) = &d.model_exchange {
+        for state in me.states {
+            let calculated = d.variables.iter().any(|v| {
+                v.name == state.variable
+                    && v.causality == Causality::Local
+                    && matches!(
+                        effective_initial(v),
+                        Some(Initial::Approx | Initial::Calculated)
+                    )
+            });
+            if let (true, Some(index)) = (calculated, index_of(d, state.variable)) {
+                initial_unknowns.push(md::Unknown {
+                    index,
+                    dependencies: None,
+                    dependencies_kind: None,
+                });
+            }
+        }
+    }
     for derivative in &derivatives {
         initial_unknowns.push(md::Unknown {
             index: derivative.index,

@@ -218,10 +218,7 @@ impl<M: Model> Instance<M> {
 
     /// A Model Exchange instance, with the state accessors of
     /// [`model_exchange_states`](Self::model_exchange_states).
-    pub fn new_model_exchange(
-        logger: Logger,
-        states: Vec<StateAccessors<M>>,
-    ) -> Self {
+    pub fn new_model_exchange(logger: Logger, states: Vec<StateAccessors<M>>) -> Self {
         Self::with_interface(logger, true, states)
     }
 

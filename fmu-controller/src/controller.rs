@@ -262,6 +262,27 @@ impl ControllerConfig {
             .advance(&mut state.vs, &x_v, &inputs.phi, outputs.vs.limited, h);
     }
 
+    /// The rates of the 59 internal states ([`ControllerState::to_array`]'s layout) for `inputs`,
+    /// `state` and the outputs computed for them: the continuous-time law, whose forward-Euler
+    /// step is [`ControllerConfig::advance_with`].
+    pub fn rates(
+        &self,
+        state: &ControllerState,
+        inputs: &ControllerInputs,
+        outputs: &ControllerOutputs,
+        out: &mut [f64; ControllerState::LEN],
+    ) {
+        let (x_h, x_v) = (inputs.hs_state(), inputs.vs_state());
+        let hs = self
+            .hs_subsystem()
+            .rates(&state.hs, &x_h, &inputs.psi, outputs.hs.limited);
+        let vs = self
+            .vs_subsystem()
+            .rates(&state.vs, &x_v, &inputs.phi, outputs.vs.limited);
+        let rest = hs.write_into(out);
+        vs.write_into(rest);
+    }
+
     /// Checks the configuration as a whole; the error lists every problem found, each naming
     /// the FMU parameter (e.g. "Phi_h must be positive, got 0").
     pub fn validate(&self) -> Result<(), String> {

@@ -13,15 +13,19 @@
 //! model), `adapt_full_matrix`, `velocity_reference` and the nominal plant parameters (they fix
 //! `B` and `Ahat(0)`) are **fixed**.
 
+use std::sync::OnceLock;
+
 use fmi_export::{
-    Causality, DefaultExperimentDeclaration, EnumerationDeclaration, FmuDeclaration, Model,
-    StateReader, StateWriter, UnitDeclaration, Value, Variability, Variable,
+    Causality, ContinuousState, DefaultExperimentDeclaration, EnumerationDeclaration,
+    FmuDeclaration, Model, ModelExchangeDeclaration, StateReader, StateWriter, UnitDeclaration,
+    Value, Variability, Variable,
 };
 use nalgebra::SMatrix;
 
 use crate::controller::DecentralizedController;
 use crate::controller::{ControllerConfig, ControllerInputs, ControllerOutputs, ControllerState};
 use crate::presets::{PresetValue, preset};
+use crate::subsystem::SubsystemState;
 use crate::switching::SwitchingLaw;
 
 /// Version of the model's part of a serialized FMU state; bump it when `save` changes.
@@ -79,7 +83,7 @@ impl FiscFmu {
 
     /// Sets one settable variable by name, with a value of its type.
     pub fn set_by_name(&mut self, name: &str, value: PresetValue) -> Result<(), String> {
-        let variable = DECLARATION
+        let variable = declaration()
             .variables
             .iter()
             .find(|variable| variable.name == name)
@@ -117,7 +121,7 @@ impl FiscFmu {
 
     /// The name of the first input that is not finite, if any.
     fn first_non_finite_input(&self) -> Option<(&'static str, f64)> {
-        DECLARATION
+        declaration()
             .variables
             .iter()
             .filter(|variable| variable.causality == Causality::Input)
@@ -131,7 +135,7 @@ impl FiscFmu {
 
     /// Every Real parameter that is not finite, as a message.
     fn non_finite_parameters(&self) -> Vec<String> {
-        DECLARATION
+        declaration()
             .variables
             .iter()
             .filter(|variable| variable.causality == Causality::Parameter)
@@ -153,7 +157,7 @@ impl FiscFmu {
 
 impl Model for FiscFmu {
     fn declaration() -> &'static FmuDeclaration<Self> {
-        &DECLARATION
+        declaration()
     }
 
     fn new() -> Self {
@@ -231,6 +235,38 @@ impl Model for FiscFmu {
         Ok(())
     }
 
+    /// The continuous-time law: the rates of (z, Xhat, Ahat) whose forward-Euler step `do_step`
+    /// takes, with the outputs of the last `compute_outputs` (the export layer refreshes them
+    /// first). Under Model Exchange `Xhat(0)` is the measurement at initialization.
+    fn derivatives(&self, dx: &mut [f64]) -> Result<(), String> {
+        let asked = dx.len();
+        let out: &mut [f64; ControllerState::LEN] = dx.try_into().map_err(|_| {
+            format!(
+                "{asked} derivatives asked, the FISC has {} states",
+                ControllerState::LEN
+            )
+        })?;
+        self.controller
+            .config
+            .rates(&self.controller.state, &self.inputs, &self.outputs.law, out);
+        Ok(())
+    }
+
+    /// The sign law is discontinuous in sigma: an integrator would chatter on its switching
+    /// surface with steps shrinking to nothing, so it is refused (docs/model.md section 5.4).
+    fn check_model_exchange(&self) -> Result<(), String> {
+        let config = &self.controller.config;
+        if [config.hs.law.switching.law, config.vs.law.switching.law].contains(&SwitchingLaw::Sign)
+        {
+            return Err(
+                "switching = sign is discontinuous in sigma and cannot be integrated as Model \
+                 Exchange: use Co-Simulation (or takagi_sugeno / mamdani)"
+                    .to_string(),
+            );
+        }
+        Ok(())
+    }
+
     /// Layout: layout version; every parameter and input in declaration order (through the
     /// declaration's getters, so that nothing can be forgotten); the running flag, the
     /// first-measurement flag and the 59 internal states.
@@ -279,16 +315,18 @@ impl Model for FiscFmu {
     }
 }
 
-/// The variables `save` and `load` cover: every one with a setter (parameters and inputs).
+/// The variables `save` and `load` cover: every one with a setter (parameters and inputs). The
+/// internal states are saved as one block after them (they are locals, left out here).
 fn settable_variables() -> impl Iterator<Item = &'static Variable<FiscFmu>> {
-    DECLARATION.variables.iter().filter(|variable| {
-        matches!(
-            variable.value,
-            Value::Real { set: Some(_), .. }
-                | Value::Integer { set: Some(_), .. }
-                | Value::Enumeration { set: Some(_), .. }
-                | Value::Boolean { set: Some(_), .. }
-        )
+    declaration().variables.iter().filter(|variable| {
+        variable.causality != Causality::Local
+            && matches!(
+                variable.value,
+                Value::Real { set: Some(_), .. }
+                    | Value::Integer { set: Some(_), .. }
+                    | Value::Enumeration { set: Some(_), .. }
+                    | Value::Boolean { set: Some(_), .. }
+            )
     })
 }
 
@@ -456,201 +494,204 @@ const VS_SURFACE_INPUTS: &[&str] = &[
 /// `min` of the parameters that may not be negative.
 const NON_NEGATIVE: Option<f64> = Some(0.0);
 
-static VARIABLES: &[Variable<FiscFmu>] = &[
-    // Inputs: the measured plant state and the references.
-    real!(input "x[1]", 1, Some("rad"), "Measured elevation angle psi (x1)", inputs.x[0]),
-    real!(input "x[2]", 2, Some("rad/s"), "Measured elevation rate dpsi/dt (x2)", inputs.x[1]),
-    real!(input "x[3]", 3, Some("MU"), "Main-motor state x3 (first lag of u1)", inputs.x[2]),
-    real!(input "x[4]", 4, Some("MU"), "Main-motor state x4 (second lag of u1)", inputs.x[3]),
-    real!(input "x[5]", 5, Some("rad"), "Measured azimuth angle phi (x5)", inputs.x[4]),
-    real!(input "x[6]", 6, Some("rad/s"), "Measured azimuth rate dphi/dt (x6)", inputs.x[5]),
-    real!(input "x[7]", 7, Some("MU"), "Tail-motor state x7 (first lag of u2)", inputs.x[6]),
-    real!(input "x[8]", 8, Some("MU"), "Tail-motor state x8 (second lag of u2)", inputs.x[7]),
-    real!(input "x[9]", 9, Some("N.m"), "Main-rotor reaction torque on the azimuth axis (x9)",
+/// The declared variables but the internal states (see [`internal_state_variables`]).
+fn interface_variables() -> Vec<Variable<FiscFmu>> {
+    vec![
+        // Inputs: the measured plant state and the references.
+        real!(input "x[1]", 1, Some("rad"), "Measured elevation angle psi (x1)", inputs.x[0]),
+        real!(input "x[2]", 2, Some("rad/s"), "Measured elevation rate dpsi/dt (x2)", inputs.x[1]),
+        real!(input "x[3]", 3, Some("MU"), "Main-motor state x3 (first lag of u1)", inputs.x[2]),
+        real!(input "x[4]", 4, Some("MU"), "Main-motor state x4 (second lag of u1)", inputs.x[3]),
+        real!(input "x[5]", 5, Some("rad"), "Measured azimuth angle phi (x5)", inputs.x[4]),
+        real!(input "x[6]", 6, Some("rad/s"), "Measured azimuth rate dphi/dt (x6)", inputs.x[5]),
+        real!(input "x[7]", 7, Some("MU"), "Tail-motor state x7 (first lag of u2)", inputs.x[6]),
+        real!(input "x[8]", 8, Some("MU"), "Tail-motor state x8 (second lag of u2)", inputs.x[7]),
+        real!(input "x[9]", 9, Some("N.m"), "Main-rotor reaction torque on the azimuth axis (x9)",
           inputs.x[8]),
-    real!(input "psi_ref", 10, Some("rad"), "Elevation reference", inputs.psi.value),
-    real!(input "dpsi_ref", 11, Some("rad/s"), "Time derivative of the elevation reference",
+        real!(input "psi_ref", 10, Some("rad"), "Elevation reference", inputs.psi.value),
+        real!(input "dpsi_ref", 11, Some("rad/s"), "Time derivative of the elevation reference",
           inputs.psi.rate),
-    real!(input "ddpsi_ref", 12, Some("rad/s2"),
+        real!(input "ddpsi_ref", 12, Some("rad/s2"),
           "Second time derivative of the elevation reference (used with velocity_reference)",
           inputs.psi.acceleration),
-    real!(input "phi_ref", 13, Some("rad"), "Azimuth reference", inputs.phi.value),
-    real!(input "dphi_ref", 14, Some("rad/s"), "Time derivative of the azimuth reference",
+        real!(input "phi_ref", 13, Some("rad"), "Azimuth reference", inputs.phi.value),
+        real!(input "dphi_ref", 14, Some("rad/s"), "Time derivative of the azimuth reference",
           inputs.phi.rate),
-    real!(input "ddphi_ref", 15, Some("rad/s2"),
+        real!(input "ddphi_ref", 15, Some("rad/s2"),
           "Second time derivative of the azimuth reference (used with velocity_reference)",
           inputs.phi.acceleration),
-    // Outputs.
-    real!(output "u1", 101, Some("MU"), HS_LAW_INPUTS,
+        // Outputs.
+        real!(output "u1", 101, Some("MU"), HS_LAW_INPUTS,
           "Main-rotor command (elevation law (3.10), limited to [u1_min, u1_max])",
           outputs.law.hs.limited),
-    real!(output "u2", 102, Some("MU"), VS_LAW_INPUTS,
+        real!(output "u2", 102, Some("MU"), VS_LAW_INPUTS,
           "Tail-rotor command (azimuth law (3.10), limited to [u2_min, u2_max])",
           outputs.law.vs.limited),
-    real!(output "sigma_h", 103, None, HS_SURFACE_INPUTS,
+        real!(output "sigma_h", 103, None, HS_SURFACE_INPUTS,
           "Elevation sliding variable alpha1_h.E_h + alpha2_h.z_h (mixed units)",
           outputs.law.hs.sigma),
-    real!(output "sigma_v", 104, None, VS_SURFACE_INPUTS,
+        real!(output "sigma_v", 104, None, VS_SURFACE_INPUTS,
           "Azimuth sliding variable alpha1_v.E_v + alpha2_v.z_v (mixed units)",
           outputs.law.vs.sigma),
-    real!(output "ufs_h", 105, None, HS_SURFACE_INPUTS,
+        real!(output "ufs_h", 105, None, HS_SURFACE_INPUTS,
           "Elevation switching term u_fs(sigma_h) (units of dsigma_h/dt)",
           outputs.law.hs.switching),
-    real!(output "ufs_v", 106, None, VS_SURFACE_INPUTS,
+        real!(output "ufs_v", 106, None, VS_SURFACE_INPUTS,
           "Azimuth switching term u_fs(sigma_v) (units of dsigma_v/dt)",
           outputs.law.vs.switching),
-    real!(output "a_h21", 107, Some("1/s2"), &[],
+        real!(output "a_h21", 107, Some("1/s2"), &[],
           "Identified entry (2,1) of Ahat_h (nominal -tau_g/I_psi)",
           outputs.hs_system_matrix[(1, 0)]),
-    real!(output "a_h22", 108, Some("1/s"), &[],
+        real!(output "a_h22", 108, Some("1/s"), &[],
           "Identified entry (2,2) of Ahat_h (nominal -b_psi/I_psi)",
           outputs.hs_system_matrix[(1, 1)]),
-    real!(output "a_h23", 109, Some("rad/(s2.MU)"), &[],
+        real!(output "a_h23", 109, Some("rad/(s2.MU)"), &[],
           "Identified entry (2,3) of Ahat_h (nominal b1/I_psi)",
           outputs.hs_system_matrix[(1, 2)]),
-    real!(output "a_v22", 110, Some("1/s"), &[],
+        real!(output "a_v22", 110, Some("1/s"), &[],
           "Identified entry (2,2) of Ahat_v (nominal -b_phi/I_phi)",
           outputs.vs_system_matrix[(1, 1)]),
-    real!(output "a_v23", 111, Some("rad/(s2.MU)"), &[],
+        real!(output "a_v23", 111, Some("rad/(s2.MU)"), &[],
           "Identified entry (2,3) of Ahat_v (nominal b2/I_phi)",
           outputs.vs_system_matrix[(1, 2)]),
-    real!(output "a_v25", 112, Some("rad/(N.m.s2)"), &[],
+        real!(output "a_v25", 112, Some("rad/(N.m.s2)"), &[],
           "Identified entry (2,5) of Ahat_v (nominal -1/I_phi)",
           outputs.vs_system_matrix[(1, 4)]),
-    real!(output "a_v55", 113, Some("1/s"), &[],
+        real!(output "a_v55", 113, Some("1/s"), &[],
           "Identified entry (5,5) of Ahat_v (nominal -1/t_pr)",
           outputs.vs_system_matrix[(4, 4)]),
-    // Sliding surfaces (fixed: they define z and sigma).
-    real!(parameter Fixed "alpha1_h[1]", 201, None, None,
+        // Sliding surfaces (fixed: they define z and sigma).
+        real!(parameter Fixed "alpha1_h[1]", 201, None, None,
           "Elevation surface weight of e(psi)", controller.config.hs.law.surface.alpha1[0]),
-    real!(parameter Fixed "alpha1_h[2]", 202, None, None,
+        real!(parameter Fixed "alpha1_h[2]", 202, None, None,
           "Elevation surface weight of e(dpsi/dt)", controller.config.hs.law.surface.alpha1[1]),
-    real!(parameter Fixed "alpha1_h[3]", 203, None, None,
+        real!(parameter Fixed "alpha1_h[3]", 203, None, None,
           "Elevation surface weight of e(x3)", controller.config.hs.law.surface.alpha1[2]),
-    real!(parameter Fixed "alpha1_h[4]", 204, None, None,
+        real!(parameter Fixed "alpha1_h[4]", 204, None, None,
           "Elevation surface weight of e(x4); alpha1_h.B_h = alpha1_h[4]/T1 must be non-zero",
           controller.config.hs.law.surface.alpha1[3]),
-    real!(parameter Fixed "alpha2_h[1]", 205, None, None,
+        real!(parameter Fixed "alpha2_h[1]", 205, None, None,
           "Elevation surface weight of the integral of e(psi)",
           controller.config.hs.law.surface.alpha2[0]),
-    real!(parameter Fixed "alpha2_h[2]", 206, None, None,
+        real!(parameter Fixed "alpha2_h[2]", 206, None, None,
           "Elevation surface weight of the integral of e(dpsi/dt)",
           controller.config.hs.law.surface.alpha2[1]),
-    real!(parameter Fixed "alpha2_h[3]", 207, None, None,
+        real!(parameter Fixed "alpha2_h[3]", 207, None, None,
           "Elevation surface weight of the integral of e(x3)",
           controller.config.hs.law.surface.alpha2[2]),
-    real!(parameter Fixed "alpha2_h[4]", 208, None, None,
+        real!(parameter Fixed "alpha2_h[4]", 208, None, None,
           "Elevation surface weight of the integral of e(x4)",
           controller.config.hs.law.surface.alpha2[3]),
-    real!(parameter Fixed "alpha1_v[1]", 209, None, None,
+        real!(parameter Fixed "alpha1_v[1]", 209, None, None,
           "Azimuth surface weight of e(phi)", controller.config.vs.law.surface.alpha1[0]),
-    real!(parameter Fixed "alpha1_v[2]", 210, None, None,
+        real!(parameter Fixed "alpha1_v[2]", 210, None, None,
           "Azimuth surface weight of e(dphi/dt)", controller.config.vs.law.surface.alpha1[1]),
-    real!(parameter Fixed "alpha1_v[3]", 211, None, None,
+        real!(parameter Fixed "alpha1_v[3]", 211, None, None,
           "Azimuth surface weight of e(x7)", controller.config.vs.law.surface.alpha1[2]),
-    real!(parameter Fixed "alpha1_v[4]", 212, None, None,
+        real!(parameter Fixed "alpha1_v[4]", 212, None, None,
           "Azimuth surface weight of e(x8); alpha1_v.B_v = alpha1_v[4]/T2 must be non-zero",
           controller.config.vs.law.surface.alpha1[3]),
-    real!(parameter Fixed "alpha1_v[5]", 213, None, None,
+        real!(parameter Fixed "alpha1_v[5]", 213, None, None,
           "Azimuth surface weight of e(x9)", controller.config.vs.law.surface.alpha1[4]),
-    real!(parameter Fixed "alpha2_v[1]", 214, None, None,
+        real!(parameter Fixed "alpha2_v[1]", 214, None, None,
           "Azimuth surface weight of the integral of e(phi)",
           controller.config.vs.law.surface.alpha2[0]),
-    real!(parameter Fixed "alpha2_v[2]", 215, None, None,
+        real!(parameter Fixed "alpha2_v[2]", 215, None, None,
           "Azimuth surface weight of the integral of e(dphi/dt)",
           controller.config.vs.law.surface.alpha2[1]),
-    real!(parameter Fixed "alpha2_v[3]", 216, None, None,
+        real!(parameter Fixed "alpha2_v[3]", 216, None, None,
           "Azimuth surface weight of the integral of e(x7)",
           controller.config.vs.law.surface.alpha2[2]),
-    real!(parameter Fixed "alpha2_v[4]", 217, None, None,
+        real!(parameter Fixed "alpha2_v[4]", 217, None, None,
           "Azimuth surface weight of the integral of e(x8)",
           controller.config.vs.law.surface.alpha2[3]),
-    real!(parameter Fixed "alpha2_v[5]", 218, None, None,
+        real!(parameter Fixed "alpha2_v[5]", 218, None, None,
           "Azimuth surface weight of the integral of e(x9)",
           controller.config.vs.law.surface.alpha2[4]),
-    // Switching laws (tunable).
-    real!(parameter Tunable "W_h", 219, None, NON_NEGATIVE,
+        // Switching laws (tunable).
+        real!(parameter Tunable "W_h", 219, None, NON_NEGATIVE,
           "Elevation switching gain W (u_fs saturates at +-W_h)",
           controller.config.hs.law.switching.w),
-    real!(parameter Tunable "Phi_h", 220, None, None,
+        real!(parameter Tunable "Phi_h", 220, None, None,
           "Elevation boundary layer Phi on sigma_h (must be positive)",
           controller.config.hs.law.switching.phi),
-    real!(parameter Tunable "W_v", 221, None, NON_NEGATIVE,
+        real!(parameter Tunable "W_v", 221, None, NON_NEGATIVE,
           "Azimuth switching gain W (u_fs saturates at +-W_v)",
           controller.config.vs.law.switching.w),
-    real!(parameter Tunable "Phi_v", 222, None, None,
+        real!(parameter Tunable "Phi_v", 222, None, None,
           "Azimuth boundary layer Phi on sigma_v (must be positive)",
           controller.config.vs.law.switching.phi),
-    // Identifiers.
-    real!(parameter Tunable "gamma_h", 223, None, NON_NEGATIVE,
+        // Identifiers.
+        real!(parameter Tunable "gamma_h", 223, None, NON_NEGATIVE,
           "Elevation identifier adaptation gain (0 freezes Ahat_h)", controller.config.hs.gamma),
-    real!(parameter Tunable "gamma_v", 224, None, NON_NEGATIVE,
+        real!(parameter Tunable "gamma_v", 224, None, NON_NEGATIVE,
           "Azimuth identifier adaptation gain (0 freezes Ahat_v)", controller.config.vs.gamma),
-    real!(parameter Fixed "lambda_h", 225, Some("1/s"), None,
+        real!(parameter Fixed "lambda_h", 225, Some("1/s"), None,
           "Elevation identifier pole: A_m = -lambda_h I (must be positive)",
           controller.config.hs.lambda),
-    real!(parameter Fixed "lambda_v", 226, Some("1/s"), None,
+        real!(parameter Fixed "lambda_v", 226, Some("1/s"), None,
           "Azimuth identifier pole: A_m = -lambda_v I (must be positive)",
           controller.config.vs.lambda),
-    // Output limits (tunable).
-    real!(parameter Tunable "u1_min", 227, Some("MU"), None, "Lower limit of u1",
+        // Output limits (tunable).
+        real!(parameter Tunable "u1_min", 227, Some("MU"), None, "Lower limit of u1",
           controller.config.hs.law.u_min),
-    real!(parameter Tunable "u1_max", 228, Some("MU"), None, "Upper limit of u1",
+        real!(parameter Tunable "u1_max", 228, Some("MU"), None, "Upper limit of u1",
           controller.config.hs.law.u_max),
-    real!(parameter Tunable "u2_min", 229, Some("MU"), None,
+        real!(parameter Tunable "u2_min", 229, Some("MU"), None,
           "Lower limit of u2 (robust preset: -0.4455, the tail torque curve's turning point)",
           controller.config.vs.law.u_min),
-    real!(parameter Tunable "u2_max", 230, Some("MU"), None, "Upper limit of u2",
+        real!(parameter Tunable "u2_max", 230, Some("MU"), None, "Upper limit of u2",
           controller.config.vs.law.u_max),
-    // Nominal plant (Table 2): B_h, B_v and Ahat(0).
-    real!(parameter Fixed "T1", 231, Some("s"), None, "Nominal main-motor time constant",
+        // Nominal plant (Table 2): B_h, B_v and Ahat(0).
+        real!(parameter Fixed "T1", 231, Some("s"), None, "Nominal main-motor time constant",
           controller.config.nominal.t1),
-    real!(parameter Fixed "T2", 232, Some("s"), None, "Nominal tail-motor time constant",
+        real!(parameter Fixed "T2", 232, Some("s"), None, "Nominal tail-motor time constant",
           controller.config.nominal.t2),
-    real!(parameter Fixed "tau_g", 233, Some("N.m"), None, "Nominal gravity torque amplitude",
+        real!(parameter Fixed "tau_g", 233, Some("N.m"), None, "Nominal gravity torque amplitude",
           controller.config.nominal.tau_g),
-    real!(parameter Fixed "I_psi", 234, Some("kg.m2"), None, "Nominal elevation inertia",
+        real!(parameter Fixed "I_psi", 234, Some("kg.m2"), None, "Nominal elevation inertia",
           controller.config.nominal.i_psi),
-    real!(parameter Fixed "b_psi", 235, Some("kg.m2/s"), None, "Nominal elevation friction",
+        real!(parameter Fixed "b_psi", 235, Some("kg.m2/s"), None, "Nominal elevation friction",
           controller.config.nominal.b_psi),
-    real!(parameter Fixed "b1", 236, Some("N.m/MU"), None,
+        real!(parameter Fixed "b1", 236, Some("N.m/MU"), None,
           "Nominal linear coefficient of the main-rotor torque curve",
           controller.config.nominal.b1),
-    real!(parameter Fixed "b_phi", 237, Some("kg.m2/s"), None, "Nominal azimuth friction",
+        real!(parameter Fixed "b_phi", 237, Some("kg.m2/s"), None, "Nominal azimuth friction",
           controller.config.nominal.b_phi),
-    real!(parameter Fixed "I_phi", 238, Some("kg.m2"), None, "Nominal azimuth inertia",
+        real!(parameter Fixed "I_phi", 238, Some("kg.m2"), None, "Nominal azimuth inertia",
           controller.config.nominal.i_phi),
-    real!(parameter Fixed "b2", 239, Some("N.m/MU"), None,
+        real!(parameter Fixed "b2", 239, Some("N.m/MU"), None,
           "Nominal linear coefficient of the tail-rotor torque curve",
           controller.config.nominal.b2),
-    real!(parameter Fixed "t_pr", 240, Some("s"), None,
+        real!(parameter Fixed "t_pr", 240, Some("s"), None,
           "Nominal time constant of the main rotor's reaction torque",
           controller.config.nominal.t_pr),
-    // Options.
-    Variable {
-        name: "switching",
-        value_reference: 1,
-        description: "Switching law u_fs of both subsystems",
-        causality: Causality::Parameter,
-        variability: Variability::Tunable,
-        initial: None,
-        value: Value::Enumeration {
-            type_name: "SwitchingLaw",
-            get: |m: &FiscFmu| m.controller.config.hs.law.switching.law.code(),
-            set: Some(set_switching_law),
+        // Options.
+        Variable {
+            name: "switching",
+            value_reference: 1,
+            description: "Switching law u_fs of both subsystems",
+            causality: Causality::Parameter,
+            variability: Variability::Tunable,
+            initial: None,
+            value: Value::Enumeration {
+                type_name: "SwitchingLaw",
+                get: |m: &FiscFmu| m.controller.config.hs.law.switching.law.code(),
+                set: Some(set_switching_law),
+            },
+            depends_on: &[],
         },
-        depends_on: &[],
-    },
-    boolean_parameter!(Tunable "adapt", 1,
+        boolean_parameter!(Tunable "adapt", 1,
                        "Adapt Ahat (false: Ahat stays at the nominal Jacobian)",
                        controller.config.adapt),
-    boolean_parameter!(Fixed "adapt_full_matrix", 2,
+        boolean_parameter!(Fixed "adapt_full_matrix", 2,
                        "Adapt every entry of Ahat instead of the masked ones",
                        controller.config.adapt_full_matrix),
-    boolean_parameter!(Fixed "velocity_reference", 3,
+        boolean_parameter!(Fixed "velocity_reference", 3,
                        "Track the reference rate on the velocity state: Xd = [r, r', 0...]",
                        controller.config.velocity_reference),
-];
+    ]
+}
 
 /// Exponents of kg, m, s, A, K, mol, cd, rad.
 const fn unit(name: &'static str, base: [i32; 8]) -> UnitDeclaration {
@@ -700,26 +741,178 @@ static ENUMERATIONS: &[EnumerationDeclaration] = &[EnumerationDeclaration {
     ],
 }];
 
-static DECLARATION: FmuDeclaration<FiscFmu> = FmuDeclaration {
-    model_name: "FISC",
-    model_identifier: "FISC",
-    description: "Decentralized fuzzy-integral-sliding controller with adaptive identifier for \
-                  the CE150 helicopter (elevation u1, azimuth u2)",
-    author: "CE150-FISC developers",
-    version: "0.1.0",
-    license: "MIT OR Apache-2.0",
-    variables: VARIABLES,
-    units: UNITS,
-    enumerations: ENUMERATIONS,
-    default_experiment: DefaultExperimentDeclaration {
-        start_time: 0.0,
-        stop_time: 50.0,
-        step_size: 1e-3,
-        tolerance: None,
-    },
-    documentation_html: DOCUMENTATION_HTML,
-    model_exchange: None,
-};
+/// The interface, built once: the declared variables, then the 59 internal states (for Model
+/// Exchange), whose names and dependency lists are made from their layout.
+static DECLARATION: OnceLock<FmuDeclaration<FiscFmu>> = OnceLock::new();
+
+fn declaration() -> &'static FmuDeclaration<FiscFmu> {
+    DECLARATION.get_or_init(|| {
+        let mut variables = interface_variables();
+        let (internal, states) = internal_state_variables();
+        variables.extend(internal);
+        FmuDeclaration {
+            model_name: "FISC",
+            model_identifier: "FISC",
+            description: "Decentralized fuzzy-integral-sliding controller with adaptive \
+                          identifier for the CE150 helicopter (elevation u1, azimuth u2)",
+            author: "CE150-FISC developers",
+            version: "0.1.0",
+            license: "MIT OR Apache-2.0",
+            // Built once per process and kept for its life, like a static.
+            variables: Box::leak(variables.into_boxed_slice()),
+            units: UNITS,
+            enumerations: ENUMERATIONS,
+            default_experiment: DefaultExperimentDeclaration {
+                start_time: 0.0,
+                stop_time: 50.0,
+                step_size: 1e-3,
+                tolerance: None,
+            },
+            documentation_html: DOCUMENTATION_HTML,
+            model_exchange: Some(ModelExchangeDeclaration {
+                states: Box::leak(states.into_boxed_slice()),
+                number_of_event_indicators: 0,
+            }),
+        }
+    })
+}
+
+// ---- the internal states as variables (Model Exchange) ----------------------------------------
+
+/// Value reference of the first internal state (after every declared Real).
+const FIRST_INTERNAL_STATE_VR: u32 = 1000;
+
+/// Internal state `k` of one subsystem in `SubsystemState::write_into`'s layout: `z`, `Xhat`,
+/// then `Ahat` column-major.
+fn subsystem_entry<const N: usize>(state: &SubsystemState<N>, k: usize) -> &f64 {
+    if k < N {
+        &state.error_integral[k]
+    } else if k < 2 * N {
+        &state.estimate.state[k - N]
+    } else {
+        &state.estimate.system_matrix.as_slice()[k - 2 * N]
+    }
+}
+
+fn subsystem_entry_mut<const N: usize>(state: &mut SubsystemState<N>, k: usize) -> &mut f64 {
+    if k < N {
+        &mut state.error_integral[k]
+    } else if k < 2 * N {
+        &mut state.estimate.state[k - N]
+    } else {
+        &mut state.estimate.system_matrix.as_mut_slice()[k - 2 * N]
+    }
+}
+
+const HS_LEN: usize = SubsystemState::<4>::LEN;
+
+fn get_internal<const K: usize>(m: &FiscFmu) -> f64 {
+    let state = &m.controller.state;
+    if K < HS_LEN {
+        *subsystem_entry(&state.hs, K)
+    } else {
+        *subsystem_entry(&state.vs, K - HS_LEN)
+    }
+}
+
+fn set_internal<const K: usize>(m: &mut FiscFmu, value: f64) {
+    let state = &mut m.controller.state;
+    if K < HS_LEN {
+        *subsystem_entry_mut(&mut state.hs, K) = value;
+    } else {
+        *subsystem_entry_mut(&mut state.vs, K - HS_LEN) = value;
+    }
+}
+
+type RealAccessors = (fn(&FiscFmu) -> f64, fn(&mut FiscFmu, f64));
+
+macro_rules! internal_accessors {
+    ($($k:literal)*) => {
+        [$((get_internal::<$k> as fn(&FiscFmu) -> f64, set_internal::<$k> as fn(&mut FiscFmu, f64))),*]
+    };
+}
+
+/// The getter and setter of each of the 59 internal states, by index.
+const INTERNAL_ACCESSORS: [RealAccessors; ControllerState::LEN] = internal_accessors!(
+    0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29
+    30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 53 54 55 56 57 58
+);
+
+/// The name and description of internal state `k` of subsystem `axis` (`h` or `v`) of
+/// dimension `n`.
+fn internal_state_name(axis: &str, n: usize, k: usize) -> (String, String) {
+    let subsystem = if axis == "h" { "elevation" } else { "azimuth" };
+    if k < n {
+        (
+            format!("z_{axis}[{}]", k + 1),
+            format!(
+                "Integral of the {subsystem} tracking error E (component {})",
+                k + 1
+            ),
+        )
+    } else if k < 2 * n {
+        (
+            format!("Xhat_{axis}[{}]", k - n + 1),
+            format!(
+                "Identifier state estimate, {subsystem} (component {})",
+                k - n + 1
+            ),
+        )
+    } else {
+        let j = k - 2 * n;
+        let (row, column) = (j % n + 1, j / n + 1);
+        (
+            format!("Ahat_{axis}[{row},{column}]"),
+            format!("Identified {subsystem} system matrix, entry ({row},{column})"),
+        )
+    }
+}
+
+/// The 59 internal states as local continuous Reals (initial calculated: `z = 0`, `Xhat` = the
+/// measurement, `Ahat` = the nominal Jacobian at initialization), and their Model Exchange
+/// declaration. Each rate depends on its subsystem's states and on the inputs its law reads
+/// (through `u` and `E`): a superset that is true for every option.
+fn internal_state_variables() -> (Vec<Variable<FiscFmu>>, Vec<ContinuousState>) {
+    let mut variables = Vec::with_capacity(ControllerState::LEN);
+    let mut states = Vec::with_capacity(ControllerState::LEN);
+    let subsystems: [(&str, usize, &[&str], usize); 2] =
+        [("h", 4, HS_LAW_INPUTS, 0), ("v", 5, VS_LAW_INPUTS, HS_LEN)];
+    for (axis, n, inputs, offset) in subsystems {
+        let len = n + n + n * n;
+        let names: Vec<&'static str> = (0..len)
+            .map(|k| &*Box::leak(internal_state_name(axis, n, k).0.into_boxed_str()))
+            .collect();
+        let mut dependencies: Vec<&'static str> = names.clone();
+        dependencies.extend_from_slice(inputs);
+        let dependencies: &'static [&'static str] = Box::leak(dependencies.into_boxed_slice());
+        for (k, &name) in names.iter().enumerate() {
+            let (get, set) = INTERNAL_ACCESSORS[offset + k];
+            let description = Box::leak(internal_state_name(axis, n, k).1.into_boxed_str());
+            variables.push(Variable {
+                name,
+                value_reference: FIRST_INTERNAL_STATE_VR + (offset + k) as u32,
+                description,
+                causality: Causality::Local,
+                variability: Variability::Continuous,
+                initial: None,
+                value: Value::Real {
+                    unit: None,
+                    min: None,
+                    max: None,
+                    get,
+                    set: Some(set),
+                },
+                depends_on: &[],
+            });
+            states.push(ContinuousState {
+                variable: name,
+                derivative_depends_on: dependencies,
+                nominal: 1.0,
+            });
+        }
+    }
+    (variables, states)
+}
 
 /// The model-specific part of `documentation/index.html`.
 const DOCUMENTATION_HTML: &str = r#"<h2>FISC: decentralized fuzzy-integral-sliding controller</h2>

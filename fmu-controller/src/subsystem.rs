@@ -87,6 +87,23 @@ impl<const N: usize> Subsystem<N> {
         )
     }
 
+    /// The rates of `c = (z, Xhat, Ahat)`: `dz/dt = E`, and the identifier's `dXhat/dt`,
+    /// `dAhat/dt` for the measured `x` and the applied input `u`. What [`Subsystem::advance`]
+    /// multiplies by `h`; the continuous-time law of Model Exchange integrates them.
+    pub fn rates(
+        &self,
+        state: &SubsystemState<N>,
+        x: &SVector<f64, N>,
+        reference: &Reference,
+        u: f64,
+    ) -> SubsystemState<N> {
+        let rates = self.identifier.rates(&state.estimate, x, u);
+        SubsystemState {
+            error_integral: x - self.desired(reference).state,
+            estimate: IdentifierEstimate::new(rates.state, rates.system_matrix),
+        }
+    }
+
     /// One forward-Euler step of `c` with `x`, `reference` and the applied input `u` held:
     /// `z += h E`, then the identifier's step (both from the values at the start of the step).
     pub fn advance(

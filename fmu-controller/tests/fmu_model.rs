@@ -233,9 +233,28 @@ fn declaration_has_exactly_the_variables_of_design_note_section_7() {
     parameters.sort();
     expected.sort();
     assert_eq!(parameters, expected);
+    // The 59 internal states are locals, for Model Exchange, one per continuous state.
+    let locals = names(Causality::Local);
+    assert_eq!(locals.len(), ControllerState::LEN);
+    let me = declaration.model_exchange.as_ref().unwrap();
+    let states: Vec<&str> = me.states.iter().map(|s| s.variable).collect();
+    assert_eq!(locals, states);
+    assert_eq!(
+        (
+            locals[0], locals[4], locals[8], locals[9], locals[24], locals[58]
+        ),
+        (
+            "z_h[1]",
+            "Xhat_h[1]",
+            "Ahat_h[1,1]",
+            "Ahat_h[2,1]",
+            "z_v[1]",
+            "Ahat_v[5,5]"
+        )
+    );
     assert_eq!(
         declaration.variables.len(),
-        INPUTS.len() + OUTPUTS.len() + expected.len()
+        INPUTS.len() + OUTPUTS.len() + expected.len() + ControllerState::LEN
     );
 }
 
@@ -629,7 +648,9 @@ fn saved_state_covers_every_parameter_input_and_the_59_internal_states() {
         declaration
             .variables
             .iter()
-            .filter(|v| v.causality != Causality::Output && pred(&v.value))
+            // The internal-state locals are saved as one block (the 59 below).
+            .filter(|v| !matches!(v.causality, Causality::Output | Causality::Local))
+            .filter(|v| pred(&v.value))
             .count()
     };
     let reals = count(|v| matches!(v, Value::Real { .. }));
@@ -664,7 +685,8 @@ fn load_rejects_damaged_states() {
     let reals = FiscFmu::declaration()
         .variables
         .iter()
-        .filter(|v| v.causality != Causality::Output && matches!(v.value, Value::Real { .. }))
+        .filter(|v| !matches!(v.causality, Causality::Output | Causality::Local))
+        .filter(|v| matches!(v.value, Value::Real { .. }))
         .count();
     let offset = 4 + 8 * reals;
     assert_eq!(

@@ -31,10 +31,29 @@ impl<M: Model> Instance<M> {
             .filter(|&i| i < self.derivatives.len())
             .ok_or_else(unknown)?;
         let mut derivatives = std::mem::take(&mut self.derivatives);
-        let result = self.compute_derivatives(&mut derivatives);
+        self.refresh_outputs();
+        let result = self.model.derivatives(&mut derivatives);
         let value = derivatives[i];
         self.derivatives = derivatives;
-        result.map(|()| value)
+        result.map_err(CallError::error)?;
+        if !value.is_finite() {
+            return Err(self.non_finite_derivative(i, value));
+        }
+        Ok(value)
+    }
+
+    #[cold]
+    fn non_finite_derivative(&self, i: usize, value: f64) -> CallError {
+        let name = self
+            .declaration
+            .model_exchange
+            .as_ref()
+            .and_then(|me| me.states.get(i))
+            .map_or("?", |state| state.variable);
+        CallError::error(format!(
+            "\"der({name})\" is {value}: the model computes no finite rate from the current \
+             state, inputs and parameters"
+        ))
     }
 
     /// The model's derivatives, after the outputs (a law with feedthrough computes its output
@@ -43,17 +62,7 @@ impl<M: Model> Instance<M> {
         self.refresh_outputs();
         self.model.derivatives(dx).map_err(CallError::error)?;
         if let Some(i) = dx.iter().position(|v| !v.is_finite()) {
-            let name = self
-                .declaration
-                .model_exchange
-                .as_ref()
-                .and_then(|me| me.states.get(i))
-                .map_or("?", |state| state.variable);
-            return Err(CallError::error(format!(
-                "\"der({name})\" is {}: the model computes no finite rate from the current \
-                 state, inputs and parameters",
-                dx[i]
-            )));
+            return Err(self.non_finite_derivative(i, dx[i]));
         }
         Ok(())
     }
