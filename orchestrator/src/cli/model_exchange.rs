@@ -2,7 +2,7 @@
 //! `--solver-step`, turned into the master's settings.
 
 use cosim_master::me::solver::SolverSettings;
-use cosim_master::{ModelExchangeSettings, Solver};
+use cosim_master::{ModelExchangeRun, ModelExchangeSettings, Solver};
 
 use super::{CliError, CliResult, InterfaceArgs, SolverArg};
 
@@ -33,4 +33,27 @@ pub fn settings(
     // What fmusim passes: the tolerance the solver works to.
     settings.tolerance = Some(rtol);
     Ok(settings)
+}
+
+/// One line on stderr about the integration (unless quiet): steps, right-hand-side evaluations,
+/// events, and where a component ended the run early.
+pub fn report(run: &ModelExchangeRun, quiet: bool) {
+    if quiet {
+        return;
+    }
+    let s = &run.statistics;
+    let mut line = format!(
+        "orchestrator: model exchange: {} steps ({} rejected), {} right-hand-side evaluations, \
+         events: {} state, {} time, {} step",
+        s.solver.accepted_steps,
+        s.solver.rejected_steps,
+        s.solver.right_hand_side_evaluations,
+        s.state_events,
+        s.time_events,
+        s.step_events
+    );
+    if let Some(t) = s.terminated_at {
+        line.push_str(&format!("; terminated by the FMU at t = {t}"));
+    }
+    eprintln!("{line}");
 }

@@ -39,6 +39,7 @@ pub fn run_command(args: &RunArgs, quiet: bool) -> CliResult {
         let run =
             open.run_model_exchange(signals, settings, a.outputs.log_fmi_calls, &mut console)?;
         console.finish();
+        model_exchange::report(&run, quiet);
         return report::write_results(&run.results, a);
     }
     let run = open.run(signals, settings, a.outputs.log_fmi_calls, &mut console)?;

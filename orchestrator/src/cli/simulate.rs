@@ -49,8 +49,14 @@ pub fn simulate(args: &SimulateArgs, quiet: bool) -> CliResult {
         }
         InterfaceTypeArg::Me => {
             let settings = model_exchange::settings(&args.interface, start, stop, interval)?;
-            open.run_model_exchange(signals, settings, args.outputs.log_fmi_calls, &mut console)?
-                .results
+            let run = open.run_model_exchange(
+                signals,
+                settings,
+                args.outputs.log_fmi_calls,
+                &mut console,
+            )?;
+            model_exchange::report(&run, quiet);
+            run.results
         }
     };
     console.finish();
