@@ -565,7 +565,15 @@ impl<M: Model> Instance<M> {
         }
         self.outputs_dirty = true;
         if let Some(before) = rollback {
-            if let Err(message) = self.model.validate() {
+            // Under Model Exchange a tunable change must keep the model integrable too.
+            let checked = self.model.validate().and_then(|()| {
+                if self.model_exchange {
+                    self.model.check_model_exchange()
+                } else {
+                    Ok(())
+                }
+            });
+            if let Err(message) = checked {
                 self.model = before;
                 return Err(CallError::error(format!(
                     "rejected parameter change: {message}"

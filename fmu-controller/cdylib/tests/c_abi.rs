@@ -138,3 +138,47 @@ fn an_instance_of_the_other_fmu_is_refused_by_every_function() {
     fmu_conformance::check_foreign_instance(&fisc, &ce150, &CE150_SPEC).unwrap();
     fmu_conformance::check_foreign_instance(&ce150, &fisc, &SPEC).unwrap();
 }
+
+/// Under Model Exchange the sign law is refused: at initialization with a message that says to
+/// use Co-Simulation, and as a tunable change in event mode (rolled back, the law unchanged).
+#[test]
+fn model_exchange_refuses_the_sign_law() {
+    use fmi_import::{Instance, InstantiateOptions};
+    let subject = subject();
+    let switching = subject.vr("switching").unwrap();
+    let me = |name: &str| {
+        Instance::instantiate_model_exchange(&subject.fmu, name, InstantiateOptions::default())
+            .unwrap()
+    };
+    let mut instance = me("sign");
+    instance.setup_experiment(None, 0.0, None).unwrap();
+    instance.set_integer(&[switching], &[3]).unwrap();
+    instance.enter_initialization_mode().unwrap();
+    let error = instance.exit_initialization_mode().unwrap_err().to_string();
+    assert!(error.contains("use Co-Simulation"), "{error}");
+
+    let mut instance = me("tuned");
+    instance.setup_experiment(None, 0.0, None).unwrap();
+    instance.enter_initialization_mode().unwrap();
+    instance.exit_initialization_mode().unwrap();
+    let error = instance
+        .set_integer(&[switching], &[3])
+        .unwrap_err()
+        .to_string();
+    assert!(error.contains("use Co-Simulation"), "{error}");
+    instance.reset().unwrap();
+    instance.setup_experiment(None, 0.0, None).unwrap();
+    instance.enter_initialization_mode().unwrap();
+    instance.exit_initialization_mode().unwrap();
+    // The Mamdani law is continuous: accepted in event mode.
+    instance.set_integer(&[switching], &[2]).unwrap();
+    let mut value = [0];
+    instance.get_integer(&[switching], &mut value).unwrap();
+    assert_eq!(value, [2]);
+    // A Co-Simulation instance still takes the sign law.
+    let mut cs = subject.instantiate("cs").unwrap();
+    cs.setup_experiment(None, 0.0, None).unwrap();
+    cs.set_integer(&[switching], &[3]).unwrap();
+    cs.enter_initialization_mode().unwrap();
+    cs.exit_initialization_mode().unwrap();
+}
