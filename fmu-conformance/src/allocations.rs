@@ -77,6 +77,13 @@ fn count_during(f: impl FnOnce()) -> (usize, usize) {
 /// t = 0; checks that the counter sees the instantiation, so that a zero cannot come from a
 /// counter that is not installed.
 fn initialized_instance<M: fmi_export::Model>() -> Result<fmi2_abi::fmi2Component, String> {
+    initialized_instance_of::<M>(fmi2_abi::fmi2Type::CoSimulation)
+}
+
+/// [`initialized_instance`] of either interface (Model Exchange ends in event mode).
+fn initialized_instance_of<M: fmi_export::Model>(
+    fmu_type: fmi2_abi::fmi2Type,
+) -> Result<fmi2_abi::fmi2Component, String> {
     use fmi_export::ffi;
     use fmi2_abi::*;
     use std::ffi::CString;
@@ -97,7 +104,7 @@ fn initialized_instance<M: fmi_export::Model>() -> Result<fmi2_abi::fmi2Componen
         c = unsafe {
             ffi::instantiate::<M>(
                 name.as_ptr(),
-                fmi2Type::CoSimulation,
+                fmu_type,
                 guid.as_ptr(),
                 ptr::null(),
                 &callbacks,
@@ -168,6 +175,72 @@ pub fn hot_path_allocations<M: fmi_export::Model>(
     unsafe { ffi::free_instance::<M>(c) };
     if let Some(bad) = statuses.iter().find(|s| **s != fmi2Status::OK) {
         return Err(format!("a hot-path call returned {}", bad.name()));
+    }
+    Ok(count)
+}
+
+/// Runs 1000 right-hand-side evaluations of a Model Exchange solver on an in-process instance of
+/// `M` in continuous-time mode (`fmi2SetTime`, `fmi2SetContinuousStates`, `fmi2SetReal(input)`,
+/// `fmi2GetReal(output)`, `fmi2GetDerivatives`, `fmi2CompletedIntegratorStep`) and returns the
+/// number of heap allocations they made.
+pub fn model_exchange_hot_path_allocations<M: fmi_export::Model>(
+    input: &str,
+    output: &str,
+) -> Result<usize, String> {
+    use fmi_export::ffi;
+    use fmi2_abi::*;
+
+    let (input, output) = (value_reference::<M>(input)?, value_reference::<M>(output)?);
+    let c = initialized_instance_of::<M>(fmi2Type::ModelExchange)?;
+    let nx = M::declaration().state_count();
+    let mut info = fmi2EventInfo::default();
+    // SAFETY: c is live; `info` is writable.
+    let entered = unsafe {
+        [
+            ffi::new_discrete_states::<M>(c, &mut info),
+            ffi::enter_continuous_time_mode::<M>(c),
+        ]
+    };
+    let mut x = vec![0.0; nx];
+    let mut dx = vec![0.0; nx];
+    // SAFETY: x has nx writable values; c is live.
+    let got = unsafe { ffi::get_continuous_states::<M>(c, x.as_mut_ptr(), nx) };
+    // Room for every status, so that recording them allocates nothing during the count.
+    let mut statuses = Vec::with_capacity(entered.len() + 1 + 6 * 1000);
+    statuses.extend(entered);
+    statuses.push(got);
+    let mut value = [0.0];
+    let (mut event, mut terminate) = (fmi2False, fmi2False);
+    let count = allocations_during(|| {
+        for k in 0..1000 {
+            let t = 1e-4 * k as f64;
+            let u = [0.3 + 1e-4 * k as f64];
+            // SAFETY: scalar argument; c is live.
+            statuses.push(unsafe { ffi::set_time::<M>(c, t) });
+            // SAFETY: x holds nx values; c is live.
+            statuses.push(unsafe { ffi::set_continuous_states::<M>(c, x.as_ptr(), nx) });
+            // SAFETY: one value reference and one value behind each pointer; c is live.
+            statuses.push(unsafe { ffi::set_real::<M>(c, input.as_ptr(), 1, u.as_ptr()) });
+            // SAFETY: as above, with a writable value.
+            statuses.push(unsafe { ffi::get_real::<M>(c, output.as_ptr(), 1, value.as_mut_ptr()) });
+            // SAFETY: dx has nx writable values; c is live.
+            statuses.push(unsafe { ffi::get_derivatives::<M>(c, dx.as_mut_ptr(), nx) });
+            // SAFETY: both out-pointers are writable locals; c is live.
+            statuses.push(unsafe {
+                ffi::completed_integrator_step::<M>(c, fmi2True, &mut event, &mut terminate)
+            });
+            for (state, rate) in x.iter_mut().zip(&dx) {
+                *state += 1e-4 * rate;
+            }
+        }
+    });
+    // SAFETY: c is the live instance created above, freed once.
+    unsafe { ffi::free_instance::<M>(c) };
+    if let Some(bad) = statuses.iter().find(|s| **s != fmi2Status::OK) {
+        return Err(format!(
+            "a Model Exchange hot-path call returned {}",
+            bad.name()
+        ));
     }
     Ok(count)
 }

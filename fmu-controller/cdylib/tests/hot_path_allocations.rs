@@ -4,7 +4,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use fmu_conformance::allocations::{
-    CountingAllocator, hot_path_allocations, oversized_argument_allocation,
+    CountingAllocator, hot_path_allocations, model_exchange_hot_path_allocations,
+    oversized_argument_allocation,
 };
 
 #[global_allocator]
@@ -27,5 +28,15 @@ fn size_arguments_of_2_pow_40_are_refused_before_allocating() {
     assert!(
         largest < 64 * 1024,
         "the largest allocation while refusing was {largest} bytes"
+    );
+}
+
+#[test]
+fn the_model_exchange_hot_path_does_not_allocate() {
+    let count =
+        model_exchange_hot_path_allocations::<fmu_controller::FiscFmu>("x[1]", "u1").unwrap();
+    assert_eq!(
+        count, 0,
+        "{count} heap allocations in 1000 right-hand-side evaluations"
     );
 }
