@@ -13,7 +13,10 @@
     code directly without FMI (the loop's own wall time, ``monolithic_seconds``), recording the
     same 33 columns as the orchestrator (the comparison) and only psi, phi, u1, u2;
 
-all measured in one run, best of ``--repeat`` (3) each. Prints the wall times and the ratios
+all measured in one run, best of ``--repeat`` (3) each. Then Model Exchange, with wall time and
+right-hand-side evaluations: the continuous closed loop (CE150 ME + FISC ME under the
+orchestrator's Dormand-Prince, rtol 1e-10, results every 10 ms) and the plant alone under the
+orchestrator and under FMPy's CVode (same tolerance, constant inputs near the trim). Prints the wall times and the ratios
 next to the issue's goals (orchestrator >= 100x faster than the FMPy master, at least as fast as
 ecos, in-process within 1.3x of the monolithic loop). No assertions on time: this is a
 measurement. It does check that the monolithic loop flew the orchestrator's trajectory (else
@@ -276,6 +279,67 @@ def print_report(results: dict[str, Measurement], repeat: int, check: str) -> No
         print(f"  {check}")
 
 
+ME_STATISTICS = re.compile(r"(\d+) steps \((\d+) rejected\), (\d+) right-hand-side evaluations")
+ME_RTOL = "1e-10"
+
+
+def measure_model_exchange(repeat: int, ce150: Path, scratch: Path) -> list[tuple[str, float, str]]:
+    """(wall time, RHS evaluations) of the ME runs; RHS evaluations are what the orchestrator
+    reports and, for FMPy, the number of fmi2GetDerivatives calls (counted in a separate run)."""
+    rows = []
+    refs = scratch / "refs.csv"
+    refs.write_text(f"time,psi_ref,phi_ref\n0,0.5,0.5\n{runs.STOP_TIME},0.5,0.5\n")
+    common = ["--interface-type", "me", "--relative-tolerance", ME_RTOL,
+              "--stop-time", str(runs.STOP_TIME)]
+    commands = {
+        "orchestrator ME, closed loop": [
+            str(runs.ORCHESTRATOR), "run", str(FMU_DIR / "ce150-fisc.ssp"), *common,
+            "--step-size", "0.01", "--input-file", str(refs),
+            "--output-file", str(scratch / "me_loop.csv")],
+        "orchestrator ME, plant alone": [
+            str(runs.ORCHESTRATOR), "simulate", str(ce150), *common, "--output-interval", "0.01",
+            "--start-value", "u1=0.45", "--start-value", "u2=-0.17",
+            "--output-file", str(scratch / "me_plant.csv")],
+    }
+    for name, command in commands.items():
+        stderr = subprocess.run(command, capture_output=True, text=True, check=True).stderr
+        match = ME_STATISTICS.search(stderr)
+        evaluations = match.group(3) if match else "?"
+        seconds = best_of(repeat, lambda c=command: run_process(c))
+        rows.append((name, seconds, evaluations))
+    try:
+        from fmpy import simulate_fmu
+
+        def plant(logger=None):
+            simulate_fmu(str(ce150), fmi_type="ModelExchange", solver="CVode",
+                         relative_tolerance=float(ME_RTOL), stop_time=runs.STOP_TIME,
+                         output_interval=0.01, start_values={"u1": 0.45, "u2": -0.17},
+                         fmi_call_logger=logger)
+
+        calls = [0]
+
+        def count(message: str) -> None:
+            if "fmi2GetDerivatives" in message:
+                calls[0] += 1
+
+        plant(count)
+        rows.append(("FMPy CVode ME, plant alone", best_of(repeat, plant), str(calls[0])))
+    except ImportError as error:
+        rows.append(("FMPy CVode ME, plant alone", float("nan"), f"not run: {error}"))
+    return rows
+
+
+def print_model_exchange(rows: list[tuple[str, float, str]]) -> None:
+    print()
+    print(f"Model Exchange, 0..{runs.STOP_TIME:g} s, rtol {ME_RTOL}, results every 10 ms "
+          "(process wall time)")
+    header = f"{'contender':<32} {'wall time [s]':>14} {'RHS evaluations':>16}"
+    print(header)
+    print("-" * len(header))
+    for name, seconds, evaluations in rows:
+        print(f"{name:<32} {seconds:>14.4f} {evaluations:>16}")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=3, help="runs per contender (best is kept)")
@@ -302,6 +366,7 @@ def main() -> int:
         monolithic, check = measure_monolithic(args.repeat, scratch)
         results.update(monolithic)
         print_report(results, args.repeat, check)
+        print_model_exchange(measure_model_exchange(args.repeat, ce150, scratch))
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
     return 0

@@ -25,7 +25,8 @@
 //! and nominals are re-read when they changed, and a row with the values after the event is
 //! recorded (at the same time), as fmusim writes them. `terminateSimulation` from either call
 //! ends the run at that time. Results are otherwise recorded at `start + k * output_interval`
-//! (the stop time always; a step never passes an output point).
+//! (the stop time always): Dormand-Prince steps over them and evaluates the components at the
+//! state of its continuous extension there; the fixed-step solvers land on each.
 //!
 //! Inputs fed by signals are evaluated at every `f(t, x)`; a discontinuous signal (a CSV held
 //! value) is not an event here.
@@ -404,6 +405,9 @@ impl ModelExchangeMaster {
             let mut integrator = Integrator::new(self.settings.solver, &nominals)?;
             components.indicators(t, &x, &mut z_before)?;
             components.record(&mut results, t);
+            let adaptive = self.settings.solver.solver == Solver::DormandPrince;
+            let t_stop = self.grid.time(self.grid.steps());
+            let mut x_output = vec![0.0; self.states];
             let mut k = 1;
             while k <= self.grid.steps() {
                 let t_output = self.grid.time(k);
@@ -412,7 +416,9 @@ impl ModelExchangeMaster {
                     .flatten()
                     .copied()
                     .fold(f64::INFINITY, f64::min);
-                let t_target = t_output.min(time_event.max(t));
+                // Dormand-Prince steps over output points (they are interpolated below); the
+                // fixed-step solvers land on each.
+                let t_target = if adaptive { t_stop } else { t_output }.min(time_event.max(t));
                 let mut t_end;
                 let mut state_event = false;
                 if t_target > t {
@@ -426,6 +432,15 @@ impl ModelExchangeMaster {
                         state_event = true;
                     } else {
                         x.copy_from_slice(&integrator.x_new);
+                    }
+                    // Output points inside the step, from its continuous extension.
+                    while k <= self.grid.steps() && self.grid.time(k) < t_end {
+                        let t_k = self.grid.time(k);
+                        integrator.prepare_interpolation(&mut components)?;
+                        integrator.interpolate(t_k, &mut x_output);
+                        components.set_point(t_k, &x_output)?;
+                        components.record(&mut results, t_k);
+                        k += 1;
                     }
                     t = t_end;
                     components.set_point(t, &x)?;
@@ -465,12 +480,12 @@ impl ModelExchangeMaster {
                     integrator.restart();
                     components.indicators(t, &x, &mut z_before)?;
                     components.record(&mut results, t);
-                    if t == t_output {
+                    if k <= self.grid.steps() && t == self.grid.time(k) {
                         k += 1;
                     }
                 } else {
                     z_before.copy_from_slice(&z);
-                    if t == t_output {
+                    if k <= self.grid.steps() && t == self.grid.time(k) {
                         components.record(&mut results, t);
                         k += 1;
                     }
