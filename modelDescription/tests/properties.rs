@@ -507,6 +507,7 @@ fn model_description() -> impl Strategy<Value = ModelDescription> {
             variable_naming_convention: convention,
             number_of_event_indicators,
             co_simulation,
+            model_exchange: None,
             // Never written (our FMUs are Co-Simulation only).
             has_model_exchange: false,
             unit_definitions,
@@ -942,6 +943,7 @@ fn valid_description(
             source_files: vec!["model.c".to_owned()],
             ..CoSimulation::default()
         }),
+        model_exchange: None,
         has_model_exchange: false,
         unit_definitions: vec![
             unit(

@@ -3,7 +3,9 @@
 //! The communication step is the output interval, as in both tools; its default is the
 //! DefaultExperiment's stepSize, else (stop - start) / 500. Inputs come from a CSV file in FMPy's
 //! convention. The results have `time` and one column per output (and per input fed from the
-//! file), named as in the FMU.
+//! file), named as in the FMU. `--interface-type me` integrates the FMU's states with the
+//! orchestrator's solver instead (results at the output interval and at events, before and after
+//! each, as fmusim writes them).
 
 use std::io::{BufWriter, Write};
 
@@ -12,7 +14,7 @@ use cosim_master::{MasterSettings, Recording, Retain, Signals};
 use fmi_import::{Fmu, FmuOptions};
 
 use super::system_run::{Console, report_end};
-use super::{CliError, CliResult, SimulateArgs};
+use super::{CliError, CliResult, InterfaceTypeArg, SimulateArgs, model_exchange};
 
 pub fn simulate(args: &SimulateArgs, quiet: bool) -> CliResult {
     let options = FmuOptions {
@@ -49,6 +51,29 @@ pub fn simulate(args: &SimulateArgs, quiet: bool) -> CliResult {
     }
     let mut signals = Signals::new();
     session::add_input_file(&mut signals, args.input_file.as_deref())?;
+    if args.interface.interface_type == InterfaceTypeArg::Me {
+        let settings = model_exchange::settings(
+            &args.interface,
+            args.outputs.relative_tolerance,
+            start,
+            stop,
+            interval,
+        )?;
+        let mut console = Console::new(quiet);
+        let run =
+            open.run_model_exchange(signals, settings, args.outputs.log_fmi_calls, &mut console)?;
+        console.finish();
+        model_exchange::report(&run, quiet);
+        let mut results = run.results;
+        let prefix = format!("{name}.");
+        results.rename_columns(|column| column.strip_prefix(&prefix).unwrap_or(column).to_string());
+        return match &args.outputs.output_file {
+            Some(path) => Ok(results.write_csv(path)?),
+            None => results
+                .write_csv_to(&mut std::io::stdout().lock())
+                .map_err(|e| CliError(format!("writing the results: {e}"))),
+        };
+    }
     let mut settings = MasterSettings::new(start, stop, interval);
     settings.component_tolerances = open.default_tolerances();
     settings.tolerance = args.outputs.relative_tolerance;
