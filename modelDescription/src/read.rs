@@ -419,7 +419,7 @@ fn is_read_element(parent: &str, child: &str) -> bool {
 
 /// Every attribute name the conversion reads (of any element): only these are kept in the tree.
 /// A unit test checks that every name the conversion asks for is listed.
-const READ_ATTRIBUTES: [&str; 56] = [
+const READ_ATTRIBUTES: [&str; 57] = [
     "A",
     "K",
     "author",
@@ -433,6 +433,7 @@ const READ_ATTRIBUTES: [&str; 56] = [
     "canSerializeFMUstate",
     "causality",
     "cd",
+    "completedIntegratorStepNotNeeded",
     "copyright",
     "declaredType",
     "dependencies",
