@@ -66,6 +66,9 @@ class FmuUnderTest:
     name: str
     path: Path
     env: dict | None  # environment of the orchestrator process (None: inherited)
+    # pythonfmu leaves initial="calculated" outputs out of ModelStructure/InitialUnknowns, which
+    # FMI 2.0 requires: the orchestrator refuses such a model description unless --no-check.
+    unchecked: bool = False
 
 
 REPO = Path(__file__).resolve().parent.parent
@@ -84,7 +87,7 @@ def pythonfmu_fmus(pythonfmu_dir: Path | None) -> list[FmuUnderTest]:
     assert fmus, f"no .fmu in {pythonfmu_dir}"
     libpython = (Path(pythonfmu_dir) / "libpython.txt").read_text().strip()
     env = dict(os.environ, LD_PRELOAD=libpython)
-    return [FmuUnderTest(f.stem, f, env) for f in fmus]
+    return [FmuUnderTest(f.stem, f, env, unchecked=True) for f in fmus]
 
 
 def fmus_for(which: str, ce150_fmu, fisc_fmu, pythonfmu_dir) -> list[FmuUnderTest]:
@@ -120,6 +123,8 @@ def orchestrator_simulate(binary: Path, fmu: FmuUnderTest, out: Path, *, dt: flo
                           start_values: dict | None = None) -> dict[str, np.ndarray]:
     command = [str(binary), "simulate", str(fmu.path), "--stop-time", repr(stop),
                "--output-interval", repr(dt), "--output-file", str(out)]
+    if fmu.unchecked:
+        command.append("--no-check")
     if input_file is not None:
         command += ["--input-file", str(input_file)]
     for name, value in (start_values or {}).items():

@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use fmi_import::{
-    CallTrace, CallTraceStyle, FmiErrorKind, Fmu, Instance, InstantiateOptions,
+    CallTrace, CallTraceStyle, FmiErrorKind, Fmu, FmuOptions, Instance, InstantiateOptions,
     preload_global_library,
 };
 use fmi2_abi::fmi2Status;
@@ -112,8 +112,26 @@ fn collecting_trace(style: CallTraceStyle) -> (CallTrace, Arc<Mutex<Vec<String>>
     (trace, lines)
 }
 
+/// pythonfmu's model descriptions leave outputs with `initial="calculated"` out of
+/// ModelStructure/InitialUnknowns, which FMI 2.0 requires, so `check()` refuses them: these tests
+/// open them as FMPy's `validate=False` does (the CLI's `--no-check`).
+const UNCHECKED: FmuOptions = FmuOptions {
+    check_model_description: false,
+};
+
 fn open_probe(dir: &std::path::Path) -> Fmu {
-    Fmu::open(&dir.join("ImporterProbe.fmu")).unwrap()
+    Fmu::open_with(&dir.join("ImporterProbe.fmu"), UNCHECKED).unwrap()
+}
+
+#[test]
+fn a_pythonfmu_model_description_is_refused_by_default_and_says_why() {
+    let Some(dir) = pythonfmu_dir() else {
+        return;
+    };
+    let error = Fmu::open(&dir.join("ImporterProbe.fmu"))
+        .unwrap_err()
+        .to_string();
+    assert!(error.contains("InitialUnknowns"), "{error}");
 }
 
 /// Value references by name, from the model description.
@@ -565,7 +583,7 @@ fn undeclared_capabilities_are_refused_without_calling_the_fmu() {
     assert_ne!(xml, edited);
     std::fs::write(&description, edited).unwrap();
 
-    let fmu = Fmu::open_dir(extracted.path()).unwrap();
+    let fmu = Fmu::open_dir_with(extracted.path(), UNCHECKED).unwrap();
     assert_eq!(fmu.unpack_dir(), extracted.path());
     let (trace, lines) = collecting_trace(CallTraceStyle::Fmusim);
     let mut probe = Instance::instantiate_with(
