@@ -44,7 +44,8 @@ def test_run_equals_the_cli(orchestrator_bin, tmp_path):
     subprocess.run([orchestrator_bin, "run", system, "--stop-time", "0.3",
                     "--start-value", "plant.a1=0.2", "--start-value", "controller.W_h=0.7",
                     "--output-file", cli, "-q"], check=True)
-    mine = ce150.run(system, {"plant.a1": 0.2, "controller.W_h": 0.7}, stop_time=0.3)
+    # A NumPy float is passed exactly like a Python float.
+    mine = ce150.run(system, {"plant.a1": np.float64(0.2), "controller.W_h": 0.7}, stop_time=0.3)
     theirs = _csv(cli)
     assert set(theirs) <= set(mine)
     for name, values in theirs.items():

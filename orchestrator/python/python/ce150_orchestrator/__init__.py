@@ -17,6 +17,7 @@ with ``float_precision="round_trip"``).
 from __future__ import annotations
 
 import io
+import numbers
 import os
 from pathlib import Path
 from typing import Mapping, Optional, Sequence, Union
@@ -34,11 +35,21 @@ def _arrays(columns: Mapping[str, bytes]) -> dict:
     return {name: np.frombuffer(data, dtype="<f8") for name, data in columns.items()}
 
 
+def _text(value: object) -> str:
+    """A start value as the command line's text: floats (also NumPy's) round-trip exactly."""
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, numbers.Integral):
+        return str(int(value))
+    if isinstance(value, numbers.Real):
+        return repr(float(value))
+    return str(value)
+
+
 def _assignments(start_values: Optional[Mapping[str, object]]) -> list:
     if not start_values:
         return []
-    return [f"{name}={value!r}" if isinstance(value, float) else f"{name}={value}"
-            for name, value in start_values.items()]
+    return [f"{name}={_text(value)}" for name, value in start_values.items()]
 
 
 def run(system: PathLike, start_values: Optional[Mapping[str, object]] = None,

@@ -400,8 +400,9 @@ impl SweepSummary {
         if seconds > 0.0 {
             let _ = writeln!(
                 out,
-                "{seconds:.2} s on {} jobs: {:.1} runs/s",
+                "{seconds:.2} s on {} job{}: {:.1} runs/s",
                 self.jobs,
+                if self.jobs == 1 { "" } else { "s" },
                 self.runs as f64 / seconds
             );
         }
