@@ -32,7 +32,7 @@ use ssp_system::{Location, ParameterValue, ResolvedSystem, Value, bind_value};
 
 use crate::StudyError;
 use crate::layout::StudyLayout;
-use crate::metrics::AxisMetrics;
+use crate::metrics::{self, AxisMetrics, AxisSamples};
 use crate::run::{self, ControllerChoice, StudyRequest, SystemChoice};
 use crate::scenarios::{self, Scenario};
 
@@ -295,15 +295,15 @@ impl Sweep {
                 Some((find("min")?, find("max")?))
             })
             .collect::<Vec<_>>();
-        let probe = AxisMetrics {
-            axis: String::new(),
-            overshoot_percent: None,
-            rise_time: None,
-            settling_time: None,
-            steady_state_error: 0.0,
-            iae: 0.0,
-            control_tv_per_second: 0.0,
-        };
+        // The metrics of no samples: only their names are used.
+        let probe = metrics::axis_metrics(&AxisSamples {
+            axis: "",
+            time: &[],
+            output: &[],
+            reference: &[],
+            control: &[],
+            step_target: None,
+        });
         let mut metric_columns = Vec::new();
         for (axis, limits) in layout.axes.iter().zip(&control_limits) {
             let extras = sweep_axis_extras(&[], &[], *limits);
