@@ -347,26 +347,16 @@ fn an_extracted_fmu_directory_is_simulated_in_place() {
 // ---------------------------------------------------------------------------------------------
 // Item 6: signals
 
-/// Starts a long study run, waits until it has extracted its system and FMUs, sends `signal`
-/// with `kill`, and checks that it exits with 128 + the signal's number and removes them.
+/// Starts a long system run (`run`, which streams and keeps nothing in memory, so 10^7 steps are
+/// allowed), waits until it has extracted its system and FMUs, sends `signal` with `kill`, and
+/// checks that it exits with 128 + the signal's number and removes them.
 #[cfg(unix)]
 fn killed_run_cleans_up(signal: &str, number: i32) {
     let Some(ssp) = packaged("ce150-fisc.ssp", "killed_run_cleans_up") else {
         return;
     };
     let tmp = TempRoot::new();
-    let child = spawn(
-        &[
-            "-q",
-            "scenario",
-            "step",
-            "--system",
-            text(&ssp),
-            "--stop-time",
-            "1e4",
-        ],
-        &tmp,
-    );
+    let child = spawn(&["-q", "run", text(&ssp), "--stop-time", "1e4"], &tmp);
     // The system and its two FMUs are extracted before the run starts.
     let start = Instant::now();
     while tmp.leftovers().len() < 3 {
