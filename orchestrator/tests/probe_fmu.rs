@@ -54,6 +54,7 @@ fn model_description(flags: &Flags) -> String {
   </ModelVariables>
   <ModelStructure>
     <Outputs><Unknown index="1"/><Unknown index="2"/><Unknown index="3"/><Unknown index="4"/><Unknown index="5"/></Outputs>
+    <InitialUnknowns><Unknown index="1"/><Unknown index="2"/><Unknown index="3"/><Unknown index="4"/><Unknown index="5"/></InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
 "#,
