@@ -407,7 +407,9 @@ impl ModelExchangeMaster {
             components.record(&mut results, t);
             let adaptive = self.settings.solver.solver == Solver::DormandPrince;
             let t_stop = self.grid.time(self.grid.steps());
+            // Scratch for interpolated output points and the event search.
             let mut x_output = vec![0.0; self.states];
+            let mut z_probe = vec![0.0; self.indicators];
             let mut k = 1;
             while k <= self.grid.steps() {
                 let t_output = self.grid.time(k);
@@ -427,8 +429,13 @@ impl ModelExchangeMaster {
                     components.indicators(t_end, &integrator.x_new, &mut z)?;
                     if crossed(&z_before, &z) {
                         integrator.prepare_interpolation(&mut components)?;
-                        t_end =
-                            locate_event(&mut components, &integrator, &z_before, &mut z, &mut x)?;
+                        t_end = locate_event(
+                            &mut components,
+                            &integrator,
+                            &z_before,
+                            (&mut z, &mut z_probe),
+                            (&mut x, &mut x_output),
+                        )?;
                         state_event = true;
                     } else {
                         x.copy_from_slice(&integrator.x_new);
@@ -509,28 +516,27 @@ impl ModelExchangeMaster {
 /// indicator has left the domain it had at the step start. Returns that time (the right end of
 /// the final bracket, so the FMU sees the indicator after the crossing) with the state there in
 /// `x` and the indicators there in `z`.
+/// `z_probe` and `x_probe` are scratch of the lengths of `z` and `x` (nothing is allocated).
 fn locate_event(
     components: &mut Components<'_>,
     integrator: &Integrator,
     z_before: &[f64],
-    z: &mut [f64],
-    x: &mut [f64],
+    (z, z_probe): (&mut [f64], &mut [f64]),
+    (x, x_probe): (&mut [f64], &mut [f64]),
 ) -> Result<f64, MasterError> {
     let (mut low, mut high) = (integrator.t_old, integrator.t_new());
-    let mut z_probe = z.to_vec();
-    let mut x_probe = x.to_vec();
     x.copy_from_slice(&integrator.x_new);
     while high - low > EVENT_TIME_TOLERANCE * high.abs().max(1.0) {
         let middle = 0.5 * (low + high);
         if middle <= low || middle >= high {
             break;
         }
-        integrator.interpolate(middle, &mut x_probe);
-        components.indicators(middle, &x_probe, &mut z_probe)?;
-        if crossed(z_before, &z_probe) {
+        integrator.interpolate(middle, x_probe);
+        components.indicators(middle, x_probe, z_probe)?;
+        if crossed(z_before, z_probe) {
             high = middle;
-            x.copy_from_slice(&x_probe);
-            z.copy_from_slice(&z_probe);
+            x.copy_from_slice(x_probe);
+            z.copy_from_slice(z_probe);
         } else {
             low = middle;
         }
