@@ -291,3 +291,25 @@ fn an_fmu_without_model_exchange_is_refused_before_any_call() {
     let error = instance.set_time(0.0).unwrap_err().to_string();
     assert!(error.contains("fmi2SetTime not called"), "{error}");
 }
+
+#[test]
+fn an_fmu_whose_time_events_never_advance_is_an_error_not_a_hang() {
+    let root = tempfile::tempdir().unwrap();
+    let fmu = me_support::open(root.path(), "Stair");
+    let mut open = OpenSystem::single_fmu(fmu).unwrap();
+    open.set_start_value(0, "stuck", "1", "test").unwrap();
+    // Far more events than the guard allows before the model's own terminateSimulation.
+    open.set_start_value(0, "counter_max", "1000000", "test")
+        .unwrap();
+    let error = open
+        .run_model_exchange(
+            Signals::new(),
+            ModelExchangeSettings::new(0.0, 10.0, 0.5),
+            false,
+            &mut Silent,
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(error.contains("without time advancing"), "{error}");
+    assert!(error.contains("t = 1"), "{error}");
+}

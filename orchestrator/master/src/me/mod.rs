@@ -410,6 +410,7 @@ impl ModelExchangeMaster {
             // Scratch for interpolated output points and the event search.
             let mut x_output = vec![0.0; self.states];
             let mut z_probe = vec![0.0; self.indicators];
+            let mut events_without_progress = 0;
             let mut k = 1;
             while k <= self.grid.steps() {
                 let t_output = self.grid.time(k);
@@ -424,6 +425,7 @@ impl ModelExchangeMaster {
                 let mut t_end;
                 let mut state_event = false;
                 if t_target > t {
+                    events_without_progress = 0;
                     integrator.step(&mut components, t, &x, t_target)?;
                     t_end = integrator.t_new();
                     components.indicators(t_end, &integrator.x_new, &mut z)?;
@@ -452,8 +454,17 @@ impl ModelExchangeMaster {
                     t = t_end;
                     components.set_point(t, &x)?;
                 } else {
-                    // A time event at (or, from a careless FMU, before) the current time.
+                    // A time event at (or, from a careless FMU, before) the current time. An FMU
+                    // that keeps asking for one without time advancing would hang the run.
                     t_end = t;
+                    events_without_progress += 1;
+                    if events_without_progress > MAX_EVENT_ITERATIONS {
+                        return Err(MasterError::InvalidSettings(format!(
+                            "the components asked for {MAX_EVENT_ITERATIONS} time events at \
+                             t = {t} without time advancing (nextEventTime not after the \
+                             current time)"
+                        )));
+                    }
                 }
                 let (step_event, terminate) = components.completed_integrator_step(t)?;
                 if terminate {

@@ -6,6 +6,7 @@
   <ModelVariables>
     <ScalarVariable name="counter" valueReference="0" causality="output" variability="discrete" initial="exact"><Integer start="1"/></ScalarVariable>
     <ScalarVariable name="counter_max" valueReference="1" causality="parameter" variability="fixed"><Integer start="1000"/></ScalarVariable>
+    <ScalarVariable name="stuck" valueReference="2" causality="parameter" variability="fixed"><Integer start="0"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs><Unknown index="1" dependencies=""/></Outputs>
