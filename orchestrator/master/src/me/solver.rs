@@ -409,6 +409,13 @@ impl Integrator {
         let mut h = proposed.min(h_max);
         let mut rejections = 0;
         loop {
+            // A step that no longer moves the time would repeat forever.
+            if t + h <= t {
+                return Err(MasterError::InvalidSettings(format!(
+                    "Dormand-Prince: the step size fell to {h:e} at t = {t}, below the time's \
+                     resolution (a stiff or discontinuous right-hand side?)"
+                )));
+            }
             for s in 1..7 {
                 for i in 0..self.n {
                     let mut sum = 0.0;
