@@ -117,10 +117,13 @@ pub fn install_orchestrator_wheel(venv: &Venv) -> Result<(), String> {
     let out = root.join("target").join("wheels");
     let _ = fs::remove_dir_all(&out);
     let maturin = venv.dir.join("bin").join("maturin");
+    // `run` works in the workspace root: name the package's manifest (its pyproject.toml is
+    // found beside it).
     run(Command::new(&maturin)
-        .args(["build", "--release", "--quiet", "--out"])
-        .arg(&out)
-        .current_dir(root.join("orchestrator").join("python")))?;
+        .args(["build", "--release", "--quiet", "--manifest-path"])
+        .arg(root.join("orchestrator").join("python").join("Cargo.toml"))
+        .arg("--out")
+        .arg(&out))?;
     let wheel = fs::read_dir(&out)
         .map_err(|e| format!("reading {}: {e}", out.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
