@@ -74,7 +74,7 @@ def closed_loop(psi_ref=0.5, phi_ref=0.5):
 
 def test_plant_and_fisc_as_me_match_scipy_dop853_on_step(orchestrator_bin, repo_root, tmp_path):
     refs = tmp_path / "refs.csv"
-    refs.write_text(f"time,psi_ref,phi_ref\n0,0.5,0.5\n{STOP},0.5,0.5\n")
+    refs.write_text(f"time,controller.psi_ref,controller.phi_ref\n0,0.5,0.5\n{STOP},0.5,0.5\n")
     out = tmp_path / "me.csv"
     started = time.perf_counter()
     subprocess.run(

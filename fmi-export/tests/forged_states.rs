@@ -372,7 +372,18 @@ proptest! {
                     prop_assert!(m.tau > 0.0 && m.k != 0.0);
                 }
                 let mut instance = instance();
-                instance.restore(&snapshot).unwrap();
+                let other_interface = matches!(
+                    snapshot.machine_state,
+                    MachineState::EventMode | MachineState::ContinuousTimeMode
+                );
+                if other_interface {
+                    // A mutated byte can name a Model Exchange mode: the buffer is a valid state
+                    // of the other interface, which this Co-Simulation instance must refuse.
+                    let refusal = instance.restore(&snapshot).err();
+                    prop_assert!(refusal.is_some(), "a CS instance took an ME-mode state");
+                } else {
+                    instance.restore(&snapshot).unwrap();
+                }
             }
         }
     }

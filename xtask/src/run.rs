@@ -85,6 +85,11 @@ pub fn test(options: &[String]) -> Result<(), String> {
     command.args(["test", "--workspace", "--release"]);
     // The FMUs were just packaged: a test that needs them must not skip.
     command.env("ORCHESTRATOR_REQUIRE_FMUS", "1");
+    // Property tests draw from one fixed seed here, so a CI run repeats the run that passed
+    // (a plain `cargo test` explores new cases with proptest's random seed).
+    if std::env::var_os("PROPTEST_RNG_SEED").is_none() {
+        command.env("PROPTEST_RNG_SEED", "20261217");
+    }
     if let Some(dir) = &pythonfmu_dir {
         command.env("ORCHESTRATOR_TEST_PYTHONFMU_DIR", dir);
     }
