@@ -192,7 +192,7 @@ fn square_scenario(t: f64) -> (f64, f64) {
     }
 }
 
-/// Design note section 9: on `step` with the paper preset, no steady-state error on either
+/// docs/model.md section 9: on `step` with the paper preset, no steady-state error on either
 /// axis (the integral action drives it out: psi within 10 s, phi more slowly), psi first dips
 /// negative (b1 < 0), phi overshoots a few percent.
 #[test]
@@ -226,7 +226,7 @@ fn paper_preset_step_response_has_no_steady_state_error() {
     );
 }
 
-/// Design note section 5: W = 1 is below the sufficient switching gain, and a negative phi step
+/// docs/model.md section 5: W = 1 is below the sufficient switching gain, and a negative phi step
 /// drives u2 below the tail rotor's turning point -0.4455, where the loop loses authority. This
 /// documents the known fragility of the paper preset (the FMU documentation says the same).
 #[test]

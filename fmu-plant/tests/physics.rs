@@ -49,7 +49,7 @@ fn assert_close(what: &str, got: f64, want: f64, tolerance: f64) {
     );
 }
 
-/// Design note section 3: `A_h`, `A_v` (corrected: row 5 is -1/t_pr), `B_h`, `B_v`, and the
+/// docs/model.md section 3: `A_h`, `A_v` (corrected: row 5 is -1/t_pr), `B_h`, `B_v`, and the
 /// 9x9 Jacobian is block diagonal at the origin (the cross coupling is all in the nonlinear
 /// terms), while `u1` reaches the azimuth subsystem through the reaction torque (the paper's
 /// Delta F_v terms).
@@ -225,7 +225,7 @@ fn balancing_tail_command(p: &Ce150Parameters, u1: f64) -> f64 {
     (-p.b2 + (p.b2 * p.b2 + 4.0 * p.a2 * c).sqrt()) / (2.0 * p.a2)
 }
 
-/// Design note section 2: `sin x1 = (a1 u1^2 + b1 u1)/tau_g` at rest. With the tail rotor
+/// docs/model.md section 2: `sin x1 = (a1 u1^2 + b1 u1)/tau_g` at rest. With the tail rotor
 /// balancing the reaction torque, phi comes to rest too, and the motor and reaction-torque states
 /// settle at their static values.
 #[test]
