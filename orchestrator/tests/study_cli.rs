@@ -42,11 +42,18 @@ fn packaged_dir(test: &str) -> Option<PathBuf> {
 }
 
 fn run(binary: &Path, args: &[&str], cwd: &Path) -> Output {
-    Command::new(binary)
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("the orchestrator binary runs")
+    // A binary this test process has just copied can be "busy" for a moment: a child that
+    // another test thread forks meanwhile inherits the copy's write descriptor until it execs
+    // (ETXTBSY). That is the test harness's race, not the orchestrator's; try again briefly.
+    for _ in 0..100 {
+        match Command::new(binary).args(args).current_dir(cwd).output() {
+            Err(e) if e.kind() == std::io::ErrorKind::ExecutableFileBusy => {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            result => return result.expect("the orchestrator binary runs"),
+        }
+    }
+    panic!("{} stayed busy for 2 s", binary.display());
 }
 
 fn ok(output: &Output, what: &str) -> String {
