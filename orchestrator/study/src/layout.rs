@@ -328,9 +328,9 @@ mod tests {
     }
 
     fn system_file(name: &str) -> String {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../systems")
-            .join(name);
+        // Cargo runs unit tests in the crate's folder (and sets CARGO_MANIFEST_DIR to it).
+        let crate_dir = std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_else(|| ".".into());
+        let path = Path::new(&crate_dir).join("../../systems").join(name);
         std::fs::read_to_string(path).unwrap()
     }
 
