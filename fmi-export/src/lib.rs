@@ -31,6 +31,66 @@ pub use fmi2_abi as abi;
 /// Emits the 44 FMI 2.0 functions (the 34 of Co-Simulation and the 10 of Model Exchange) for
 /// `$model` (a type implementing [`Model`]), under their standard C names. Invoke it once, in the FMU's `cdylib` crate only: a library
 /// that links two models must not export both.
+/// A Real [`Variable`] of `$model` over one field path: a getter and, for inputs and parameters,
+/// a setter on the same path. One form per causality:
+///
+/// ```text
+/// real_variable!(M; output "y", 1, Some("rad"), DEPENDS_ON, "description", outputs.y)
+/// real_variable!(M; input "u", 2, Some("MU"), "description", inputs.u)
+/// real_variable!(M; parameter Fixed "k", 3, None, Some(0.0), "description", config.k)
+/// ```
+#[macro_export]
+macro_rules! real_variable {
+    ($model:ty; output $name:literal, $vr:literal, $unit:expr, $depends_on:expr,
+     $description:literal, $($path:tt)+) => {
+        $crate::Variable {
+            name: $name,
+            value_reference: $vr,
+            description: $description,
+            causality: $crate::Causality::Output,
+            variability: $crate::Variability::Continuous,
+            initial: None,
+            value: $crate::Value::Real {
+                unit: $unit,
+                min: None,
+                max: None,
+                get: |m: &$model| m.$($path)+,
+                set: None,
+            },
+            depends_on: $depends_on,
+        }
+    };
+    ($model:ty; input $name:literal, $vr:literal, $unit:expr, $description:literal,
+     $($path:tt)+) => {
+        $crate::real_variable!(@settable $model; $name, $vr, Input, Continuous, $unit, None,
+                               $description, $($path)+)
+    };
+    ($model:ty; parameter $variability:ident $name:literal, $vr:literal, $unit:expr, $min:expr,
+     $description:literal, $($path:tt)+) => {
+        $crate::real_variable!(@settable $model; $name, $vr, Parameter, $variability, $unit,
+                               $min, $description, $($path)+)
+    };
+    (@settable $model:ty; $name:literal, $vr:literal, $causality:ident, $variability:ident,
+     $unit:expr, $min:expr, $description:literal, $($path:tt)+) => {
+        $crate::Variable {
+            name: $name,
+            value_reference: $vr,
+            description: $description,
+            causality: $crate::Causality::$causality,
+            variability: $crate::Variability::$variability,
+            initial: None,
+            value: $crate::Value::Real {
+                unit: $unit,
+                min: $min,
+                max: None,
+                get: |m: &$model| m.$($path)+,
+                set: Some(|m: &mut $model, v: f64| m.$($path)+ = v),
+            },
+            depends_on: &[],
+        }
+    };
+}
+
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {

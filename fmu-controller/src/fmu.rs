@@ -392,53 +392,10 @@ fn set_switching_law(model: &mut FiscFmu, code: i32) {
     }
 }
 
-/// A Real variable with a getter and (for non-outputs) a setter on the same field path.
+/// A Real variable of this model on a field path (the export layer's `real_variable!`).
 macro_rules! real {
-    (output $name:literal, $vr:literal, $unit:expr, $depends_on:expr, $description:literal,
-     $($path:tt)+) => {
-        Variable {
-            name: $name,
-            value_reference: $vr,
-            description: $description,
-            causality: Causality::Output,
-            variability: Variability::Continuous,
-            initial: None,
-            value: Value::Real {
-                unit: $unit,
-                min: None,
-                max: None,
-                get: |m: &FiscFmu| m.$($path)+,
-                set: None,
-            },
-            depends_on: $depends_on,
-        }
-    };
-    (input $name:literal, $vr:literal, $unit:expr, $description:literal, $($path:tt)+) => {
-        real!(@settable $name, $vr, Input, Continuous, $unit, None, $description, $($path)+)
-    };
-    (parameter $variability:ident $name:literal, $vr:literal, $unit:expr, $min:expr,
-     $description:literal, $($path:tt)+) => {
-        real!(@settable $name, $vr, Parameter, $variability, $unit, $min, $description,
-              $($path)+)
-    };
-    (@settable $name:literal, $vr:literal, $causality:ident, $variability:ident, $unit:expr,
-     $min:expr, $description:literal, $($path:tt)+) => {
-        Variable {
-            name: $name,
-            value_reference: $vr,
-            description: $description,
-            causality: Causality::$causality,
-            variability: Variability::$variability,
-            initial: None,
-            value: Value::Real {
-                unit: $unit,
-                min: $min,
-                max: None,
-                get: |m: &FiscFmu| m.$($path)+,
-                set: Some(|m: &mut FiscFmu, v: f64| m.$($path)+ = v),
-            },
-            depends_on: &[],
-        }
+    ($($arguments:tt)+) => {
+        fmi_export::real_variable!(FiscFmu; $($arguments)+)
     };
 }
 

@@ -15,7 +15,7 @@
 
 use fmi_export::{
     Causality, DefaultExperimentDeclaration, FmuDeclaration, Model, StateReader, StateWriter,
-    UnitDeclaration, Value, Variability, Variable,
+    UnitDeclaration, Value, Variable,
 };
 
 use crate::law::{AxisPid, PidConfig, PidInputs, PidOutputs, PidState};
@@ -249,53 +249,10 @@ fn settable_variables() -> impl Iterator<Item = &'static Variable<PidFmu>> {
         .filter(|variable| matches!(variable.value, Value::Real { set: Some(_), .. }))
 }
 
-/// A Real variable with a getter and (for non-outputs) a setter on the same field path.
+/// A Real variable of this model on a field path (the export layer's `real_variable!`).
 macro_rules! real {
-    (output $name:literal, $vr:literal, $unit:expr, $depends_on:expr, $description:literal,
-     $($path:tt)+) => {
-        Variable {
-            name: $name,
-            value_reference: $vr,
-            description: $description,
-            causality: Causality::Output,
-            variability: Variability::Continuous,
-            initial: None,
-            value: Value::Real {
-                unit: $unit,
-                min: None,
-                max: None,
-                get: |m: &PidFmu| m.$($path)+,
-                set: None,
-            },
-            depends_on: $depends_on,
-        }
-    };
-    (input $name:literal, $vr:literal, $unit:expr, $description:literal, $($path:tt)+) => {
-        real!(@settable $name, $vr, Input, Continuous, $unit, None, $description, $($path)+)
-    };
-    (parameter $variability:ident $name:literal, $vr:literal, $unit:expr, $min:expr,
-     $description:literal, $($path:tt)+) => {
-        real!(@settable $name, $vr, Parameter, $variability, $unit, $min, $description,
-              $($path)+)
-    };
-    (@settable $name:literal, $vr:literal, $causality:ident, $variability:ident, $unit:expr,
-     $min:expr, $description:literal, $($path:tt)+) => {
-        Variable {
-            name: $name,
-            value_reference: $vr,
-            description: $description,
-            causality: Causality::$causality,
-            variability: Variability::$variability,
-            initial: None,
-            value: Value::Real {
-                unit: $unit,
-                min: $min,
-                max: None,
-                get: |m: &PidFmu| m.$($path)+,
-                set: Some(|m: &mut PidFmu, v: f64| m.$($path)+ = v),
-            },
-            depends_on: &[],
-        }
+    ($($arguments:tt)+) => {
+        fmi_export::real_variable!(PidFmu; $($arguments)+)
     };
 }
 
