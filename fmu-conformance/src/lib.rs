@@ -441,6 +441,30 @@ enum RawMisuse {
     WrongSize,
 }
 
+/// The FMU-state functions, which the importer resolves only when the capability flags declare
+/// them: all six, or `None`.
+struct StateFunctions {
+    get: fmi2GetFMUstateTYPE,
+    set: fmi2SetFMUstateTYPE,
+    free: fmi2FreeFMUstateTYPE,
+    size: fmi2SerializedFMUstateSizeTYPE,
+    serialize: fmi2SerializeFMUstateTYPE,
+    deserialize: fmi2DeSerializeFMUstateTYPE,
+}
+
+impl StateFunctions {
+    fn of(f: &fmi_import::Fmi2Functions) -> Option<Self> {
+        Some(Self {
+            get: f.fmi2GetFMUstate?,
+            set: f.fmi2SetFMUstate?,
+            free: f.fmi2FreeFMUstate?,
+            size: f.fmi2SerializedFMUstateSize?,
+            serialize: f.fmi2SerializeFMUstate?,
+            deserialize: f.fmi2DeSerializeFMUstate?,
+        })
+    }
+}
+
 /// Raw C calls the safe API cannot express, mapped to the importer's error type through a
 /// harmless safe call that reports the status the raw call left (`fmi2Error` puts the instance
 /// in the error state, where `fmi2DoStep` is refused again).
@@ -450,21 +474,14 @@ fn raw_status(instance: &mut Instance, misuse: RawMisuse) -> Result<(), FmiError
     // declared). An FMU under these checks declares canGetAndSetFMUstate and
     // canSerializeFMUstate, so the importer found them; if one is missing all the same, the
     // misuse cannot be refused and the check fails (reported as a call that did not fail).
-    let (
-        Some(get_state),
-        Some(set_state),
-        Some(free_state),
-        Some(state_size),
-        Some(serialize),
-        Some(deserialize),
-    ) = (
-        f.fmi2GetFMUstate,
-        f.fmi2SetFMUstate,
-        f.fmi2FreeFMUstate,
-        f.fmi2SerializedFMUstateSize,
-        f.fmi2SerializeFMUstate,
-        f.fmi2DeSerializeFMUstate,
-    )
+    let Some(StateFunctions {
+        get: get_state,
+        set: set_state,
+        free: free_state,
+        size: state_size,
+        serialize,
+        deserialize,
+    }) = StateFunctions::of(f)
     else {
         return Ok(());
     };
@@ -915,21 +932,14 @@ pub fn check_foreign_instance(
     }
     let (c, _) = victim.raw();
     let f = subject.fmu.functions();
-    let (
-        Some(get_state),
-        Some(set_state),
-        Some(free_state),
-        Some(state_size),
-        Some(serialize),
-        Some(deserialize),
-    ) = (
-        f.fmi2GetFMUstate,
-        f.fmi2SetFMUstate,
-        f.fmi2FreeFMUstate,
-        f.fmi2SerializedFMUstateSize,
-        f.fmi2SerializeFMUstate,
-        f.fmi2DeSerializeFMUstate,
-    )
+    let Some(StateFunctions {
+        get: get_state,
+        set: set_state,
+        free: free_state,
+        size: state_size,
+        serialize,
+        deserialize,
+    }) = StateFunctions::of(f)
     else {
         return Err(
             "the foreign-instance check calls the FMU-state functions; this FMU lacks some"
