@@ -391,9 +391,9 @@ with open(sys.argv[3], 'w') as f:\n    f.write(','.join(header) + '\\n')\n    fo
     Some(())
 }
 
-/// Every FMI 3.0 Reference FMU but Clocks runs as Model Exchange (Dormand-Prince at relative
-/// tolerance 1e-10) and gives FMPy's rows (CVode at the same tolerance: the output points and
-/// the two rows of each event), within 1e-6.
+/// Every FMI 3.0 Reference FMU but Clocks runs as Model Exchange (the default solver at relative
+/// tolerance 1e-10) and gives FMPy's rows (CVode at the same tolerance: the output points, the
+/// two rows of each event, none after the Stair's terminating event), within 1e-6.
 #[test]
 fn every_reference_fmu_runs_under_model_exchange_as_in_fmpy() {
     let test = "every_reference_fmu_runs_under_model_exchange_as_in_fmpy";
@@ -426,15 +426,7 @@ fn every_reference_fmu_runs_under_model_exchange_as_in_fmpy() {
                 ],
             ),
         );
-        let (mut ours, theirs) = (Table::read(&ours), Table::read(&theirs));
-        if name == "Stair" {
-            // The Model Exchange master records a row after the event at which the Stair asks
-            // to terminate (t = 9, counter 10); FMPy (and fmusim for FMI 2.0) end with the row
-            // before it. The master's FMI 2.0 and FMI 3.0 runs share this; issue 15 item 5
-            // drops that row (w-strict), then this exception goes.
-            let last = ours.rows.pop().unwrap();
-            assert_eq!((last[0], last[1]), (Some(9.0), Some(10.0)));
-        }
+        let (ours, theirs) = (Table::read(&ours), Table::read(&theirs));
         let float32 = ["Float32_continuous_output", "Float32_discrete_output"];
         let worst = compare(&format!("{name} (ME)"), &ours, &theirs, 1e-6, &float32, 0);
         println!(

@@ -97,7 +97,7 @@ impl AnyFmu {
     /// The `<CoSimulation>` element in FMI 2.0's shape (`None`: Model Exchange only).
     pub fn co_simulation(&self) -> Option<&CoSimulation> {
         match self {
-            AnyFmu::Fmi2(fmu) => Some(fmu.co_simulation()),
+            AnyFmu::Fmi2(fmu) => fmu.co_simulation(),
             AnyFmu::Fmi3(fmu) => fmu.view().model_description().co_simulation.as_ref(),
         }
     }
@@ -143,11 +143,12 @@ impl AnyFmu {
     }
 
     /// One line about the model description's warnings for the start of a run (see
-    /// [`Fmu3::model_description_warning_line`]); `None` without any (and, until the FMI 2.0
-    /// importer keeps its check's warnings, for an FMI 2.0 FMU).
+    /// [`Fmu::model_description_warning_line`]); `None` without any.
     pub fn model_description_warning_line(&self) -> Option<String> {
-        self.as_fmi3()
-            .and_then(Fmu3::model_description_warning_line)
+        match self {
+            AnyFmu::Fmi2(fmu) => fmu.model_description_warning_line(),
+            AnyFmu::Fmi3(fmu) => fmu.model_description_warning_line(),
+        }
     }
 }
 
@@ -340,6 +341,32 @@ impl AnyInstance {
         match self {
             AnyInstance::Fmi2(_) => None,
             AnyInstance::Fmi3(instance) => Some(instance.step(t, h)),
+        }
+    }
+
+    /// `fmi2GetDirectionalDerivative`. An FMI 3.0 instance answers that the call is not
+    /// supported through the scalar view (its view declares no directional derivatives, so a
+    /// Jacobian of it is taken by differences).
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), FmiError> {
+        match self {
+            AnyInstance::Fmi2(instance) => {
+                instance.get_directional_derivative(unknowns, knowns, dv_known, dv_unknown)
+            }
+            AnyInstance::Fmi3(instance) => Err(FmiError {
+                instance_name: instance.name().to_owned(),
+                model_identifier: instance.model_identifier().to_owned(),
+                function: "fmi3GetDirectionalDerivative",
+                kind: crate::error::FmiErrorKind::Unsupported(
+                    "providesDirectionalDerivatives (through the scalar view)",
+                ),
+                logged_message: None,
+            }),
         }
     }
 

@@ -57,20 +57,18 @@ pub enum ImportError {
         /// The reader's error (names the line and the element).
         source: model_description::ReadError,
     },
-    /// The model description breaks rules of FMI 2.0 (`ModelDescription::check`): the FMU is not
-    /// run unless the check is switched off (`FmuOptions`).
+    /// The model description breaks rules of FMI 2.0 (`ModelDescription::check`) with problems
+    /// of severity error: the FMU is not run unless the check is switched off (`FmuOptions`).
     InvalidModelDescription {
         /// The FMU.
         path: PathBuf,
-        /// Each problem, `location: what is wrong`.
+        /// Each error, `location: what is wrong` (the warnings are not listed).
         problems: Vec<String>,
     },
-    /// The FMU implements Model Exchange only.
-    NotCoSimulation {
+    /// The model description has neither `<CoSimulation>` nor `<ModelExchange>`.
+    NoInterface {
         /// The FMU.
         path: PathBuf,
-        /// True when the model description has a `<ModelExchange>` element.
-        is_model_exchange: bool,
     },
     /// The model identifier cannot name a library file (empty, or a path).
     InvalidModelIdentifier {
@@ -189,33 +187,35 @@ impl fmt::Display for ImportError {
                 "{}: modelDescription.xml is not UTF-8 text",
                 path.display()
             ),
-            ImportError::InvalidModelDescription { path, problems } => write!(
-                f,
-                "{}: the model description breaks FMI 2.0's rules ({} problem{}: {}); \
-                 --no-check runs it anyway",
-                path.display(),
-                problems.len(),
-                if problems.len() == 1 { "" } else { "s" },
-                problems.join("; ")
-            ),
+            ImportError::InvalidModelDescription { path, problems } => {
+                // One line: the first few errors; `orchestrator info` lists them all.
+                const SHOWN: usize = 5;
+                let shown = problems.get(..SHOWN).unwrap_or(problems);
+                let more = if problems.len() > shown.len() {
+                    format!(
+                        "; and {} more (orchestrator info lists them)",
+                        problems.len() - shown.len()
+                    )
+                } else {
+                    String::new()
+                };
+                write!(
+                    f,
+                    "{}: the model description breaks FMI 2.0's rules ({} error{}: {}{more}); \
+                     --no-check runs it anyway",
+                    path.display(),
+                    problems.len(),
+                    if problems.len() == 1 { "" } else { "s" },
+                    shown.join("; ")
+                )
+            }
             ImportError::ModelDescription { path, source } => {
                 write!(f, "{}: {source}", path.display())
             }
-            ImportError::NotCoSimulation {
-                path,
-                is_model_exchange: true,
-            } => write!(
+            ImportError::NoInterface { path } => write!(
                 f,
-                "{} is a Model Exchange FMU; the orchestrator needs Co-Simulation",
-                path.display()
-            ),
-            ImportError::NotCoSimulation {
-                path,
-                is_model_exchange: false,
-            } => write!(
-                f,
-                "{}: the model description has neither <CoSimulation> nor <ModelExchange>; \
-                 the orchestrator needs Co-Simulation",
+                "{}: the model description has neither <CoSimulation> nor <ModelExchange>: \
+                 there is nothing to run",
                 path.display()
             ),
             ImportError::InvalidModelIdentifier {
@@ -371,6 +371,11 @@ pub enum FmiErrorKind {
     /// 32-bit Integer, a negative Integer set into a UInt64, bytes that are not hexadecimal);
     /// nothing of the batch was set.
     OutOfRange(String),
+    /// A Co-Simulation instance of an FMU without `<CoSimulation>` (nothing was called).
+    NotCoSimulation,
+    /// A Model Exchange instance of an FMU whose Model Exchange binary could not be loaded (or
+    /// that has no `<ModelExchange>`): why (nothing was called).
+    ModelExchangeUnavailable(String),
 }
 
 /// A failed call into an FMU instance.
@@ -476,6 +481,11 @@ impl fmt::Display for FmiError {
             FmiErrorKind::NotModelExchange(reason) => write!(f, "not called: {reason}")?,
             FmiErrorKind::Fmi3Status(status) => write!(f, "returned {}", status.name())?,
             FmiErrorKind::OutOfRange(reason) => write!(f, "not called: {reason}")?,
+            FmiErrorKind::ModelExchangeUnavailable(reason) => write!(f, "not called: {reason}")?,
+            FmiErrorKind::NotCoSimulation => write!(
+                f,
+                "not called: the FMU declares Model Exchange only (run it with --interface-type me)"
+            )?,
         }
         match &self.logged_message {
             Some(message) => write!(f, "; the FMU logged: \"{message}\""),

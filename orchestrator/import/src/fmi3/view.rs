@@ -111,7 +111,9 @@ impl ScalarView {
                 can_not_use_memory_management_functions: false,
                 can_get_and_set_fmu_state: cs.interface.can_get_and_set_fmu_state,
                 can_serialize_fmu_state: cs.interface.can_serialize_fmu_state,
-                provides_directional_derivative: cs.interface.provides_directional_derivatives,
+                // The view has no directional derivatives (FMI 3.0's take the FMU's value
+                // references and whole arrays): a Jacobian of the view is taken by differences.
+                provides_directional_derivative: false,
                 source_files: Vec::new(),
             }),
             has_model_exchange: md.model_exchange.is_some(),
@@ -125,7 +127,7 @@ impl ScalarView {
                 can_not_use_memory_management_functions: false,
                 can_get_and_set_fmu_state: me.interface.can_get_and_set_fmu_state,
                 can_serialize_fmu_state: me.interface.can_serialize_fmu_state,
-                provides_directional_derivative: me.interface.provides_directional_derivatives,
+                provides_directional_derivative: false,
             }),
             unit_definitions: md
                 .unit_definitions

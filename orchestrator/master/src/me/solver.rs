@@ -24,8 +24,12 @@ pub enum Solver {
     Rk4,
     /// Dormand-Prince 5(4): adaptive step from the embedded error estimate, local extrapolation
     /// (the fifth-order solution is kept), first-same-as-last, continuous extension of order 4.
-    #[default]
     DormandPrince,
+    /// Variable-order (1-5), variable-step BDF for stiff systems (diffsol, `me/bdf.rs`), with the
+    /// Newton matrix from the system Jacobian. Not an [`Integrator`]: the master drives it
+    /// through `me/bdf.rs`.
+    #[default]
+    Bdf,
 }
 
 /// A right-hand side `dx = f(t, x)`.
@@ -54,6 +58,8 @@ pub struct SolverStatistics {
     pub right_hand_side_evaluations: u64,
     pub accepted_steps: u64,
     pub rejected_steps: u64,
+    /// System Jacobians computed (the BDF's Newton matrix; 0 for the explicit solvers).
+    pub jacobian_evaluations: u64,
 }
 
 /// The integrator's working memory and the last step, for interpolation.
@@ -253,20 +259,27 @@ impl Integrator {
         }
         match self.settings.solver {
             Solver::Euler => {
-                let h = h_max.min(self.settings.fixed_step);
+                let h = self.fixed_step(t, h_max)?;
                 for i in 0..self.n {
                     self.x_new[i] = self.x_old[i] + h * self.k[0][i];
                 }
                 self.h = h;
+                self.finite_states("euler", t)?;
                 self.statistics.accepted_steps += 1;
             }
             Solver::Rk4 => {
-                let h = h_max.min(self.settings.fixed_step);
+                let h = self.fixed_step(t, h_max)?;
                 self.rk4(rhs, t, h)?;
                 self.h = h;
+                self.finite_states("rk4", t)?;
                 self.statistics.accepted_steps += 1;
             }
             Solver::DormandPrince => self.dormand_prince(rhs, t, h_max)?,
+            Solver::Bdf => {
+                return Err(MasterError::InvalidSettings(
+                    "the BDF solver is not one of the explicit integrators".to_string(),
+                ));
+            }
         }
         self.t_end = if self.h >= h_max {
             t_target
@@ -274,6 +287,36 @@ impl Integrator {
             t + self.h
         };
         Ok(())
+    }
+
+    /// The step of a fixed-step solver from `t`: the fixed step, cut to `h_max` (the target).
+    /// A step that would not move the time (below its resolution at `t`) is an error, not an
+    /// endless loop.
+    fn fixed_step(&self, t: f64, h_max: f64) -> Result<f64, MasterError> {
+        let h = h_max.min(self.settings.fixed_step);
+        if t + h <= t {
+            return Err(MasterError::InvalidSettings(format!(
+                "the fixed step {h:e} does not advance the time at t = {t} (below its \
+                 resolution there): give a larger --solver-step"
+            )));
+        }
+        Ok(h)
+    }
+
+    /// A fixed-step solver refuses a state that became NaN or infinite in the step from `t`
+    /// (Dormand-Prince's error control rejects such a step instead).
+    fn finite_states(&self, solver: &'static str, t: f64) -> Result<(), MasterError> {
+        match self.x_new.iter().position(|value| !value.is_finite()) {
+            None => Ok(()),
+            Some(state) => Err(MasterError::NonFiniteState {
+                solver,
+                time: t,
+                step: self.h,
+                state,
+                name: String::new(),
+                value: self.x_new[state],
+            }),
+        }
     }
 
     /// Makes [`interpolate`](Self::interpolate) available for the last step: RK4's Hermite
@@ -305,7 +348,8 @@ impl Integrator {
         }
         let h = self.h;
         match self.settings.solver {
-            Solver::Euler => {
+            // (An explicit integrator never runs as Bdf: `step` refuses it.)
+            Solver::Euler | Solver::Bdf => {
                 for i in 0..self.n {
                     x[i] = self.x_old[i] + theta * (self.x_new[i] - self.x_old[i]);
                 }
