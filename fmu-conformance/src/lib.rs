@@ -12,12 +12,13 @@
 //! description, so `cargo test` checks the very library it just built.
 
 pub mod allocations;
+pub mod batches;
 pub mod deserializer;
 pub mod model_exchange;
 pub mod sequences;
 
 use std::ffi::CString;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::ptr;
 
 use fmi_import::{FmiError, Fmu, Instance};
@@ -50,13 +51,19 @@ pub struct Spec {
 /// copies it up to `target/<profile>` on `cargo build`, so `deps` is the fresh one.
 pub fn built_library(file: &str) -> Result<PathBuf, String> {
     let exe = std::env::current_exe().map_err(|e| format!("current_exe: {e}"))?;
-    let deps = exe.parent().ok_or("the test binary has no folder")?;
-    [Some(deps), deps.parent()]
-        .into_iter()
-        .flatten()
-        .map(|dir| dir.join(file))
-        .find(|path| path.exists())
-        .ok_or_else(|| format!("{file} is not built next to {}", exe.display()))
+    let dir = exe.parent().ok_or("the test binary has no folder")?;
+    // A test runs from `deps`; an example or bench from `examples` or `deps`, next to `deps`.
+    let profile = dir.parent();
+    [
+        Some(dir.to_path_buf()),
+        profile.map(|p| p.join("deps")),
+        profile.map(Path::to_path_buf),
+    ]
+    .into_iter()
+    .flatten()
+    .map(|dir| dir.join(file))
+    .find(|path| path.exists())
+    .ok_or_else(|| format!("{file} is not built next to {}", exe.display()))
 }
 
 impl Subject {
@@ -797,14 +804,25 @@ pub fn check_forged_parameters(
     spec: &Spec,
     parameters: &[(&str, f64)],
 ) -> Result<(), String> {
-    check_forged(subject, spec, parameters, false)
+    check_forged(subject, spec, parameters, false, &[])
+}
+
+/// [`check_forged_states`], plus each of `variables` (Reals the FMU state holds, e.g. a model's
+/// internal states exposed as locals for Model Exchange) forged to NaN where its value (read
+/// after a few steps, and found exactly once in the payload) was saved.
+pub fn check_forged_variables(
+    subject: &Subject,
+    spec: &Spec,
+    variables: &[&str],
+) -> Result<(), String> {
+    check_forged(subject, spec, &[], false, variables)
 }
 
 /// [`check_forged_states`], plus the last 8 bytes the model saved set to a NaN: for a model
 /// whose `save` ends with a Real of its internal state (both of ours do), which no variable
 /// shows and only `Model::validate_internal_state` can refuse.
 pub fn check_forged_internal_state(subject: &Subject, spec: &Spec) -> Result<(), String> {
-    check_forged(subject, spec, &[], true)
+    check_forged(subject, spec, &[], true, &[])
 }
 
 fn check_forged(
@@ -812,6 +830,7 @@ fn check_forged(
     spec: &Spec,
     parameters: &[(&str, f64)],
     last_real: bool,
+    variables: &[&str],
 ) -> Result<(), String> {
     let fail = |e: FmiError| e.to_string();
     let mut instance = subject.instantiate("forged-state")?;
@@ -869,17 +888,26 @@ fn check_forged(
             forge(at, &f64::NAN.to_le_bytes()),
         ));
     }
-    for (&(name, invalid), value) in parameters.iter().zip(&marked) {
+    let unique = |value: f64, name: &str| -> Result<usize, String> {
         let bytes = value.to_le_bytes();
         let found: Vec<usize> = (payload..valid.len().saturating_sub(8))
             .filter(|&at| valid[at..at + 8] == bytes)
             .collect();
-        let [at] = found[..] else {
-            return Err(format!(
+        match found[..] {
+            [at] => Ok(at),
+            _ => Err(format!(
                 "{name} = {value} is in the serialized state {} times, expected once",
                 found.len()
-            ));
-        };
+            )),
+        }
+    };
+    for &name in variables {
+        let value = get(subject, &mut instance, name)?;
+        let at = unique(value, name)?;
+        cases.push((format!("{name} = NaN"), forge(at, &f64::NAN.to_le_bytes())));
+    }
+    for (&(name, invalid), &value) in parameters.iter().zip(&marked) {
+        let at = unique(value, name)?;
         cases.push((
             format!("{name} = {invalid}"),
             forge(at, &invalid.to_le_bytes()),

@@ -19,7 +19,7 @@ const SPEC: Spec = Spec {
 };
 
 fn subject() -> Subject {
-    let xml = fmi_export::describe::model_description::<FiscFmu>()
+    let xml = fmi_export::fmi2::describe::model_description::<FiscFmu>()
         .unwrap()
         .to_xml();
     Subject::from_cargo_build("fisc_fmu", &xml).unwrap()
@@ -104,10 +104,11 @@ fn forged_states_with_parameters_initialization_refuses_are_refused() {
     .unwrap();
 }
 
-/// A forged state whose last internal value is NaN is refused by the model's own check.
+/// A forged state with a NaN in an internal state (z, Xhat, Ahat: locals the FMU state saves
+/// through their setters) is refused.
 #[test]
 fn a_forged_state_with_a_non_finite_internal_value_is_refused() {
-    fmu_conformance::check_forged_internal_state(&subject(), &SPEC).unwrap();
+    fmu_conformance::check_forged_variables(&subject(), &SPEC, &["z_h[1]", "Ahat_v[5,5]"]).unwrap();
 }
 
 /// The CE150's inputs and outputs for the conformance checks (as in its own c_abi tests).
@@ -123,7 +124,7 @@ const CE150_SPEC: Spec = Spec {
 /// The CE150 library, loaded next to FISC's (cargo builds it for this crate's tests: it is a
 /// dev-dependency that the tests never link).
 fn ce150() -> Subject {
-    let xml = fmi_export::describe::model_description::<Ce150Fmu>()
+    let xml = fmi_export::fmi2::describe::model_description::<Ce150Fmu>()
         .unwrap()
         .to_xml();
     Subject::from_cargo_build("ce150_fmu", &xml).unwrap()

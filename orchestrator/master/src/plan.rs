@@ -59,6 +59,9 @@ pub(crate) struct Plan {
     pub keep_rows: bool,
     /// System output name -> name of the column that holds its value.
     pub aliases: Vec<(String, String)>,
+    /// The observed names ([`MasterSettings::observe`](crate::MasterSettings::observe)) and
+    /// their indices into `columns`.
+    pub observed: Vec<(String, usize)>,
     /// Things the user should know (e.g. a system input without signal).
     pub warnings: Vec<String>,
     /// The slot of each system input (`None` for a String input).
@@ -125,6 +128,17 @@ impl Plan {
         signals: Signals,
         recording: &Recording,
         retain: &Retain,
+    ) -> Result<Self, MasterError> {
+        Self::observed(system, signals, recording, retain, &[])
+    }
+
+    /// [`Plan::new`], with the columns a [`RowObserver`](crate::RowObserver) reads.
+    pub fn observed(
+        system: &ResolvedSystem,
+        signals: Signals,
+        recording: &Recording,
+        retain: &Retain,
+        observe: &[String],
     ) -> Result<Self, MasterError> {
         let mut buffers = Buffers::default();
         let mut warnings = Vec::new();
@@ -396,6 +410,21 @@ impl Plan {
             }
         };
         let streamed = columns.len();
+        // The index of `name` among the columns: a recorded one by its name or slot, else one
+        // more column of the row (kept or observed only).
+        let mut column_for = |columns: &mut Vec<(String, Slot)>, name: &String| {
+            if let Some(index) = columns.iter().position(|(n, _)| n == name) {
+                return Ok(index);
+            }
+            let slot = slot_of(name)?;
+            Ok::<usize, MasterError>(match columns.iter().position(|(_, s)| *s == slot) {
+                Some(index) => index,
+                None => {
+                    columns.push((name.clone(), slot));
+                    columns.len() - 1
+                }
+            })
+        };
         // The columns kept in memory, as indices into `columns` (extra ones appended).
         let (kept, kept_names): (Vec<usize>, Vec<String>) = match retain {
             Retain::All => (
@@ -406,24 +435,16 @@ impl Plan {
             Retain::Columns(names) => {
                 let mut kept = Vec::with_capacity(names.len());
                 for name in names {
-                    let index = match columns.iter().position(|(n, _)| n == name) {
-                        Some(index) => index,
-                        None => {
-                            let slot = slot_of(name)?;
-                            match columns.iter().position(|(_, s)| *s == slot) {
-                                Some(index) => index,
-                                None => {
-                                    columns.push((name.clone(), slot));
-                                    columns.len() - 1
-                                }
-                            }
-                        }
-                    };
-                    kept.push(index);
+                    kept.push(column_for(&mut columns, name)?);
                 }
                 (kept, names.clone())
             }
         };
+        // The observed columns ([`MasterSettings::observe`](crate::MasterSettings::observe)).
+        let mut observed = Vec::with_capacity(observe.len());
+        for name in observe {
+            observed.push((name.clone(), column_for(&mut columns, name)?));
+        }
 
         // System outputs read the column of what feeds them.
         let mut aliases = Vec::new();
@@ -446,6 +467,7 @@ impl Plan {
             kept_names,
             keep_rows: *retain != Retain::Nothing,
             aliases,
+            observed,
             warnings,
             system_input_slots,
         })
@@ -491,6 +513,24 @@ impl Plan {
             }
             *name = renamed;
         }
+    }
+
+    /// The index of column `name` in the rows: a name of
+    /// [`MasterSettings::observe`](crate::MasterSettings::observe), a recorded or kept column,
+    /// or a system output (the column of what feeds it).
+    pub fn column_index(&self, name: &str) -> Option<usize> {
+        let by_name = |name: &str| self.columns.iter().position(|(n, _)| n == name);
+        self.observed
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|&(_, index)| index)
+            .or_else(|| by_name(name))
+            .or_else(|| {
+                self.aliases
+                    .iter()
+                    .find(|(alias, _)| alias == name)
+                    .and_then(|(_, column)| by_name(column))
+            })
     }
 
     /// Writes every signal's value at `t` into the buffers.
