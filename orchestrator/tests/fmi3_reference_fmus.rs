@@ -361,8 +361,8 @@ fn feedthrough_inputs_of_every_kind_arrive_as_in_fmusim() {
 /// FMPy's results of an FMI 3.0 FMU as Model Exchange (CVode), written as CSV by the test
 /// venv's Python; `None` with a note when that Python has no FMPy (outside `cargo xtask test`).
 fn fmpy_model_exchange(fmu: &Path, interval: &str, out: &Path) -> Option<()> {
-    let script = "import sys, numpy\n\
-try:\n    from fmpy import simulate_fmu\n\
+    let script = "import sys\n\
+try:\n    import numpy\n    from fmpy import simulate_fmu\n\
 except ImportError as error:\n    print(error); sys.exit(3)\n\
 r = simulate_fmu(sys.argv[1], fmi_type='ModelExchange', solver='CVode', relative_tolerance=1e-10, output_interval=float(sys.argv[2]))\n\
 names = [n for n in r.dtype.names]\n\
