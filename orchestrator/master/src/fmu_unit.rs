@@ -163,4 +163,11 @@ impl CoSimulationUnit for AnyInstance {
     fn terminate(&mut self) -> Result<(), UnitError> {
         AnyInstance::terminate(self).map_err(UnitError::from_error)
     }
+
+    /// An FMI 2.0 instance's `fmi2LastSuccessfulTime`; `None` for FMI 3.0, whose step already
+    /// says where it ended ([`StepEnd::Terminated`]).
+    fn last_successful_time(&mut self) -> Option<f64> {
+        self.as_fmi2()
+            .and_then(|instance| CoSimulationUnit::last_successful_time(instance))
+    }
 }
