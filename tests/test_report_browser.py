@@ -174,7 +174,7 @@ def test_every_figure_has_data_in_every_panel(page):
           return {alt: img.alt, width: img.naturalWidth, height: img.naturalHeight, panels};
         })
     """)
-    assert len(figures) == 50, len(figures)  # 40 runs and 10 overlays
+    assert len(figures) == 70, len(figures)  # 55 runs and 15 overlays
     for figure in figures:
         assert figure["width"] == 1600 and figure["height"] > 400, figure["alt"]
         assert len(figure["panels"]) >= 6, figure

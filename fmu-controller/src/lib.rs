@@ -11,7 +11,7 @@
 //! - [`controller`]: the two subsystems together.
 //!
 //! [`fmu`] adapts it to the export layer (`FISC` FMU); [`presets`] holds the named start-value
-//! sets (paper, robust) also shipped as `.ssv` files in the FMU's `resources/`.
+//! sets (paper, robust, tuned) also shipped as `.ssv` files in the FMU's `resources/`.
 #![forbid(unsafe_code)]
 pub mod controller;
 pub mod fmu;

@@ -559,8 +559,9 @@ fn report_writes_one_self_contained_page() {
     );
     let html = std::fs::read_to_string(dir.path().join("out/index.html")).unwrap();
     assert!(html.contains("id=\"claims-table\""));
-    // Six claims, each with a verdict; what the runs show: the sign law chatters thousands of
-    // times more, and the paper preset does not survive the square wave.
+    // Seven claims, each with a verdict; what the runs show: the sign law chatters thousands of
+    // times more, the paper preset does not survive the square wave, and the tuned preset meets
+    // its goals.
     let claims = html.split("id=\"claims-table\"").nth(1).unwrap();
     let claims = claims.split("</table>").next().unwrap();
     let verdicts = ["supported", "not-supported", "not-measured"];
@@ -568,13 +569,17 @@ fn report_writes_one_self_contained_page() {
         .iter()
         .map(|v| claims.matches(&format!("<tr class=\"{v}\">")).count())
         .sum::<usize>();
-    assert_eq!(rows, 6, "{claims}");
+    assert_eq!(rows, 7, "{claims}");
     assert!(claims.contains("<tr class=\"supported\"><td class=\"text\">The fuzzy switching term"));
     assert!(claims.contains("<tr class=\"not-supported\"><td class=\"text\">(Not claimed"));
-    // 5 scenarios x (3 laws + the PID) x 2 presets = 40 runs, each with its figure, and one
-    // overlay per scenario and preset.
-    assert_eq!(html.matches("<details>").count(), 40);
-    assert_eq!(html.matches("data:image/png;base64,").count(), 50);
+    assert!(claims.contains(
+        "<tr class=\"supported\"><td class=\"text\">(Not claimed by the paper; docs/model.md \
+         section 5.10) The tuned preset"
+    ));
+    // 5 scenarios x (3 laws x 3 presets of the FISC + the PID x 2 presets) = 55 runs, each
+    // with its figure, and one overlay per scenario and preset (3 presets).
+    assert_eq!(html.matches("<details>").count(), 55);
+    assert_eq!(html.matches("data:image/png;base64,").count(), 70);
     // Nothing from the network.
     for pattern in [
         "src=\"http",
@@ -587,7 +592,7 @@ fn report_writes_one_self_contained_page() {
         assert!(!html.contains(pattern), "{pattern}");
     }
     let metrics = json(&dir.path().join("out/metrics.json"));
-    assert_eq!(metrics["runs"].as_array().unwrap().len(), 40);
+    assert_eq!(metrics["runs"].as_array().unwrap().len(), 55);
     assert_eq!(metrics["diverged"], true);
 }
 

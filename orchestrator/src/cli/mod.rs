@@ -259,7 +259,7 @@ impl SwitchingArg {
 /// Options of the study commands (`scenario`, `compare`).
 #[derive(clap::Args, Debug, Clone)]
 pub struct StudyArgs {
-    /// A controller preset shipped in the controller FMU's resources (paper, robust).
+    /// A controller preset shipped in the controller FMU's resources (paper, robust, tuned).
     #[arg(long, default_value = "paper")]
     pub preset: String,
     /// A folder to look for the controllers' systems (`ce150-NAME.ssp`) and FMUs in, before the
