@@ -26,9 +26,9 @@ pub fn distances_to_output(model: &StateSpace, o: usize) -> Vec<Option<usize>> {
         steps += 1;
         let mut next = Vec::new();
         for &i in &frontier {
-            for j in 0..n {
-                if distance[j].is_none() && model.a[(i, j)] != 0.0 {
-                    distance[j] = Some(steps);
+            for (j, d) in distance.iter_mut().enumerate() {
+                if d.is_none() && model.a[(i, j)] != 0.0 {
+                    *d = Some(steps);
                     next.push(j);
                 }
             }

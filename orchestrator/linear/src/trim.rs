@@ -108,7 +108,8 @@ pub fn solve(
         let svd = jacobian.clone().svd(true, true);
         let values = &svd.singular_values;
         let (high, low) = (values.max(), values.min());
-        if !(low > SINGULAR * high) {
+        // NaN singular values count as singular too.
+        if low.is_nan() || low <= SINGULAR * high {
             let which = values.imin();
             let free = match &svd.v_t {
                 Some(v_t) => direction(&v_t.row(which).transpose(), unknowns),

@@ -244,21 +244,6 @@ impl BodeFigure {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn interpolation_in_log_frequency() {
-        let f = [1.0, 10.0, 100.0];
-        let v = [0.0, -20.0, -40.0];
-        assert_eq!(at(&f, &v, 10.0), Some(-20.0));
-        assert!((at(&f, &v, 10f64.sqrt()).unwrap() + 10.0).abs() < 1e-12);
-        assert_eq!(at(&f, &v, 1000.0), None);
-        assert_eq!(at(&f, &v, 1.0), Some(0.0));
-    }
-}
-
 /// The figure of a linearization: the open-loop pairs of `model` and, when given, the loops
 /// broken at the control inputs with their crossovers marked and margins in the legend.
 pub fn figure(
@@ -320,5 +305,20 @@ pub fn figure(
     BodeFigure {
         title: title.to_string(),
         groups,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolation_in_log_frequency() {
+        let f = [1.0, 10.0, 100.0];
+        let v = [0.0, -20.0, -40.0];
+        assert_eq!(at(&f, &v, 10.0), Some(-20.0));
+        assert!((at(&f, &v, 10f64.sqrt()).unwrap() + 10.0).abs() < 1e-12);
+        assert_eq!(at(&f, &v, 1000.0), None);
+        assert_eq!(at(&f, &v, 1.0), Some(0.0));
     }
 }

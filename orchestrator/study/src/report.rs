@@ -632,13 +632,13 @@ pub fn claims(runs: &[ReportRun]) -> Vec<Claim> {
                 })
             };
             let mut compared = "";
-            if let (Some(p), Some(pm)) = (paper, axis_of(paper, i)) {
-                if !diverged(p) {
-                    let holds = t.iae_rad_s <= pm.iae_rad_s
-                        && t.control_tv_per_s <= TUNED_TV_FACTOR * pm.control_tv_per_s;
-                    all &= holds;
-                    compared = if holds { "" } else { " (goal missed)" };
-                }
+            if let (Some(p), Some(pm)) = (paper, axis_of(paper, i))
+                && !diverged(p)
+            {
+                let holds = t.iae_rad_s <= pm.iae_rad_s
+                    && t.control_tv_per_s <= TUNED_TV_FACTOR * pm.control_tv_per_s;
+                all &= holds;
+                compared = if holds { "" } else { " (goal missed)" };
             }
             measured.push(format!(
                 "{} {}: IAE tuned {}{}, paper {}, robust {}, PID {}; TV(u)/s tuned {:.4}, paper {}",

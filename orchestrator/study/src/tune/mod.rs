@@ -251,6 +251,9 @@ pub struct Tuner {
     reference_values: Vec<f64>,
 }
 
+/// Called after each candidate with it and the budget.
+pub type Progress<'a> = dyn FnMut(&Evaluation, usize) + Send + 'a;
+
 /// The optimizer's problem: normalized coordinates to a penalized cost, with the evaluations
 /// recorded (and cached by the exact values run).
 struct Problem<'a> {
@@ -260,7 +263,7 @@ struct Problem<'a> {
     budget: usize,
     samples: usize,
     record: &'a Mutex<Record>,
-    progress: Mutex<&'a mut (dyn FnMut(&Evaluation, usize) + Send)>,
+    progress: Mutex<&'a mut Progress<'a>>,
 }
 
 #[derive(Default)]
@@ -391,7 +394,7 @@ impl Tuner {
     pub fn run(
         &self,
         options: &TuneOptions,
-        progress: &mut (dyn FnMut(&Evaluation, usize) + Send),
+        progress: &mut Progress<'_>,
     ) -> Result<TuneResult, StudyError> {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(options.sweep.jobs.unwrap_or(0))

@@ -144,13 +144,13 @@ pub fn score(spec: &TuneSpec, outcome: &Outcome, reference: Option<&Outcome>) ->
     if let (Some(mc), Some(rate)) = (&spec.monte_carlo, outcome.pass_rate) {
         objective += mc.weight * (1.0 - rate);
         let reference_rate = reference.and_then(|r| r.pass_rate);
-        if let (true, Some(wanted)) = (mc.at_least_reference, reference_rate) {
-            if rate < wanted {
-                violation += (wanted - rate) / wanted.max(1.0 / mc.samples as f64);
-                violated.push(format!(
-                    "Monte Carlo pass rate {rate:.4} < reference {wanted:.4}"
-                ));
-            }
+        if let (true, Some(wanted)) = (mc.at_least_reference, reference_rate)
+            && rate < wanted
+        {
+            violation += (wanted - rate) / wanted.max(1.0 / mc.samples as f64);
+            violated.push(format!(
+                "Monte Carlo pass rate {rate:.4} < reference {wanted:.4}"
+            ));
         }
     }
     Score {

@@ -396,14 +396,14 @@ impl TuneSpec {
             }
         };
         let o = raw.optimizer;
-        if let Some(method) = &o.method {
-            if method != "nelder-mead" {
-                return Err(refuse(
-                    file,
-                    "optimizer.method",
-                    format!("\"{method}\": the method is nelder-mead (argmin's)"),
-                ));
-            }
+        if let Some(method) = &o.method
+            && method != "nelder-mead"
+        {
+            return Err(refuse(
+                file,
+                "optimizer.method",
+                format!("\"{method}\": the method is nelder-mead (argmin's)"),
+            ));
         }
         let minimum = parameters.len() + 1;
         let max_evaluations = match o.max_evaluations {
