@@ -147,11 +147,7 @@ pub fn tune(args: &TuneArgs, quiet: bool) -> CliResult {
         format!(
             "Objective {:.6} ({}); start preset {}, reference {}.",
             best.score.objective,
-            if best.score.feasible() {
-                "every constraint met".to_string()
-            } else {
-                format!("violated: {}", best.score.violated.join("; "))
-            },
+            best.score.verdict(),
             tuner.spec.preset,
             tuner.spec.reference
         ),

@@ -141,7 +141,7 @@ pub struct SweepSpec {
     pub pass: Vec<(String, f64)>,
 }
 
-fn refuse(file: &Path, key: &str, message: impl std::fmt::Display) -> StudyError {
+pub(crate) fn refuse(file: &Path, key: &str, message: impl std::fmt::Display) -> StudyError {
     StudyError(format!("{}: {key}: {message}", file.display()))
 }
 
@@ -167,7 +167,7 @@ fn check_variable_name(file: &Path, key: &str, name: &str) -> Result<(), StudyEr
     }
 }
 
-fn positive(file: &Path, key: &str, value: f64) -> Result<f64, StudyError> {
+pub(crate) fn positive(file: &Path, key: &str, value: f64) -> Result<f64, StudyError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
@@ -179,7 +179,7 @@ fn positive(file: &Path, key: &str, value: f64) -> Result<f64, StudyError> {
     }
 }
 
-fn finite(file: &Path, key: &str, value: f64) -> Result<f64, StudyError> {
+pub(crate) fn finite(file: &Path, key: &str, value: f64) -> Result<f64, StudyError> {
     if value.is_finite() {
         Ok(value)
     } else {

@@ -666,11 +666,7 @@ impl TuneResult {
             self.evaluations.len(),
             self.stopped,
             best.index,
-            if best.score.feasible() {
-                "feasible".to_string()
-            } else {
-                format!("infeasible: {}", best.score.violated.join("; "))
-            },
+            best.score.verdict(),
             best.score.objective,
             best.score.total
         );

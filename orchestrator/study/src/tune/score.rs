@@ -58,6 +58,15 @@ impl Score {
     pub fn feasible(&self) -> bool {
         self.violation == 0.0
     }
+
+    /// `every constraint met`, or `violated: ` and the violated constraints.
+    pub fn verdict(&self) -> String {
+        if self.feasible() {
+            "every constraint met".to_string()
+        } else {
+            format!("violated: {}", self.violated.join("; "))
+        }
+    }
 }
 
 /// The reference's value of `column` on `scenario`, where the reference ran without diverging

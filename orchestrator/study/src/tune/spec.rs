@@ -16,6 +16,7 @@ use serde::Deserialize;
 use crate::StudyError;
 use crate::scenarios;
 use crate::sweep::SweepSpec;
+use crate::sweep::spec::{finite, positive, refuse};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -199,30 +200,6 @@ pub struct TuneSpec {
     pub max: Vec<(MetricKey, f64)>,
     pub monte_carlo: Option<MonteCarloPart>,
     pub optimizer: OptimizerSpec,
-}
-
-fn refuse(file: &Path, key: &str, message: impl std::fmt::Display) -> StudyError {
-    StudyError(format!("{}: {key}: {message}", file.display()))
-}
-
-fn finite(file: &Path, key: &str, value: f64) -> Result<f64, StudyError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(refuse(file, key, format!("must be finite, got {value}")))
-    }
-}
-
-fn positive(file: &Path, key: &str, value: f64) -> Result<f64, StudyError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(refuse(
-            file,
-            key,
-            format!("must be a positive number, got {value}"),
-        ))
-    }
 }
 
 /// The default budget: small enough for a laptop, about 150 x (scenarios + samples) runs.
