@@ -7,6 +7,7 @@ use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use ce150_study::jobs::worker_threads;
 use ce150_study::sweep::SweepOptions;
 use ce150_study::tune::{Evaluation, TuneOptions, TuneSpec, Tuner};
 
@@ -89,9 +90,7 @@ fn write_file(path: &Path, text: &str) -> CliResult {
 }
 
 pub fn tune(args: &TuneArgs, quiet: bool) -> CliResult {
-    if args.jobs == Some(0) {
-        return Err(CliError("--jobs: at least 1".into()));
-    }
+    let jobs = worker_threads(args.jobs, "--jobs")?;
     if args.output_file.extension().and_then(|e| e.to_str()) != Some("csv") {
         return Err(CliError(format!(
             "--output-file {}: expected a .csv file",
@@ -116,7 +115,7 @@ pub fn tune(args: &TuneArgs, quiet: bool) -> CliResult {
     let spec = TuneSpec::read(&args.spec)?;
     let options = TuneOptions {
         sweep: SweepOptions {
-            jobs: args.jobs,
+            jobs: Some(jobs),
             search_dirs: args.system_dirs.clone(),
             fmu_overrides: args.fmus.clone(),
             ..SweepOptions::default()

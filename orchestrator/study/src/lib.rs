@@ -9,20 +9,26 @@
 //! - [`plot`]: the figure of one run, and the overlay of several;
 //! - [`bode`]: the Bode figure of a linearization and its loops;
 //! - [`report`]: the whole study as one HTML page, with the paper's claims checked;
-//! - [`sweep`]: parameter grids and Monte Carlo studies of one scenario on every core;
+//! - [`sweep`]: parameter grids and Monte Carlo studies of one scenario;
 //! - [`tune`]: robust tuning of a controller's parameters over scenarios and a Monte Carlo
-//!   sample (argmin's Nelder-Mead on the sweep engine), the best written as a preset.
+//!   sample (argmin's Nelder-Mead on the sweep engine), the best written as a preset;
+//! - [`spec_file`]: the reader of the batch commands' TOML specs (one size cap, one-line errors);
+//! - [`jobs`]: how many worker threads a batch command starts (one rule);
+//! - [`output`]: results files created only for an accepted run; no writing through links.
 #![forbid(unsafe_code)]
 use std::fmt;
 
 pub mod bode;
+pub mod jobs;
 pub mod layout;
 pub mod locate;
 pub mod metrics;
+pub mod output;
 pub mod plot;
 pub mod report;
 pub mod run;
 pub mod scenarios;
+pub mod spec_file;
 pub mod sweep;
 pub mod tune;
 

@@ -208,18 +208,17 @@ pub const DEFAULT_MAX_EVALUATIONS: usize = 150;
 pub const MAX_EVALUATIONS: usize = 100_000;
 
 impl TuneSpec {
-    /// Reads and validates the spec file at `path` (and the Monte Carlo part's sweep spec).
+    /// Reads and validates the spec file at `path` (a regular file, at most
+    /// [`crate::spec_file::MAX_SPEC_SIZE`]), and the Monte Carlo part's sweep spec.
     pub fn read(path: &Path) -> Result<Self, StudyError> {
-        let text = crate::sweep::spec::read_spec_text(path)?;
-        Self::parse(&text, path)
+        let (raw, _) = crate::spec_file::read(path)?;
+        Self::validate(raw, path)
     }
 
     /// Parses and validates spec `text`; `file` names it in messages and anchors relative
     /// paths.
     pub fn parse(text: &str, file: &Path) -> Result<Self, StudyError> {
-        let raw: RawSpec =
-            toml::from_str(text).map_err(|e| crate::sweep::spec::toml_error(&e, text, file))?;
-        Self::validate(raw, file)
+        Self::validate(crate::spec_file::parse(text, file)?, file)
     }
 
     fn validate(raw: RawSpec, file: &Path) -> Result<Self, StudyError> {
