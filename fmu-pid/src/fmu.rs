@@ -18,9 +18,9 @@ use fmi_export::{
     UnitDeclaration, Value, Variable,
 };
 
-use crate::law::{AxisPid, PidConfig, PidInputs, PidOutputs, PidState};
+use crate::gains::{PHI_ULTIMATE, PSI_ULTIMATE};
+use crate::law::{PidConfig, PidInputs, PidOutputs, PidState};
 use crate::presets::preset;
-use crate::tuning::table2_tuning;
 
 /// Version of the model's part of a serialized FMU state; bump it when `save` changes.
 const STATE_LAYOUT_VERSION: u32 = 1;
@@ -103,29 +103,12 @@ impl PidFmu {
     }
 }
 
-/// The Ziegler-Nichols gains of the Table 2 plant at `psi = 0.5 rad` with limits `[-1, 1]`.
-///
-/// The tuning cannot fail for Table 2 (a unit test runs it); were it ever to, the gains would be
-/// NaN and `validate` would refuse them by name, rather than the FMU aborting.
+/// The Ziegler-Nichols gains of the CE150 at `psi = 0.5 rad` (`crate::gains`) with limits
+/// `[-1, 1]`.
 fn default_config() -> PidConfig {
-    match table2_tuning() {
-        Ok(tuning) => PidConfig {
-            psi: tuning.psi.gains.with_limits(-1.0, 1.0),
-            phi: tuning.phi.gains.with_limits(-1.0, 1.0),
-        },
-        Err(_) => {
-            let unknown = AxisPid {
-                kp: f64::NAN,
-                ti: f64::NAN,
-                td: f64::NAN,
-                u_min: -1.0,
-                u_max: 1.0,
-            };
-            PidConfig {
-                psi: unknown,
-                phi: unknown,
-            }
-        }
+    PidConfig {
+        psi: PSI_ULTIMATE.classic_pid(-1.0, 1.0),
+        phi: PHI_ULTIMATE.classic_pid(-1.0, 1.0),
     }
 }
 
@@ -320,7 +303,7 @@ static VARIABLES: &[Variable<PidFmu>] = &[
     real!(output "int_e_phi", 108, Some("rad.s"), &[],
           "Integral state I of the azimuth PID (integral of e_phi with anti-windup)",
           state.phi),
-    // Gains (fixed): defaults from the Ziegler-Nichols tuning of the Table 2 plant.
+    // Gains (fixed): defaults from the Ziegler-Nichols tuning of the plant FMU (crate::gains).
     real!(parameter Fixed "Kp_psi", 201, Some("MU/rad"), NON_NEGATIVE,
           "Elevation proportional gain (default 0.6 Ku of G_psi at psi = 0.5 rad)",
           config.psi.kp),

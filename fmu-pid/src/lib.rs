@@ -5,18 +5,19 @@
 //!
 //! The control code knows nothing of FMI:
 //! - [`law`]: the PID of each axis, the output limits, the conditional anti-windup;
-//! - [`tuning`]: the trim, the two diagonal channels, their ultimate points and the gains.
+//! - [`gains`]: the default gains, the classic rule on the ultimate points of the plant FMU's
+//!   decentralized channels (computed from CE150.fmu by `orchestrator tune --method
+//!   ziegler-nichols`, kept as exact numbers and checked against that path).
 //!
 //! [`fmu`] adapts it to the export layer (`PID` FMU); [`presets`] holds the named start-value
 //! sets (paper, robust) also shipped as `.ssv` files in the FMU's `resources/`.
 //!
 //! # Choices the design leaves open, and what this crate does
 //!
-//! - **Gains are computed, at instantiation.** The defaults of `Kp_*`, `Ti_*`, `Td_*` come from
-//!   [`tuning::table2_tuning`] (Table 2, trim `psi = 0.5 rad`) every time the model is built,
-//!   so the modelDescription's start values are the computed numbers (written with full
-//!   round-trip precision), never a rounded copy. The nominal plant is not an FMU parameter: to
-//!   use other gains, set the gains.
+//! - **Gains from the plant FMU.** The defaults of `Kp_*`, `Ti_*`, `Td_*` are the classic rule
+//!   on the ultimate points of [`gains`], which the plant FMU's linearization gives (the
+//!   nominal plant is not copied here); the modelDescription's start values are those numbers
+//!   in full round-trip precision. To use other gains, set the gains.
 //! - **Gains are fixed parameters, the limits tunable.** `Kp I/Ti` is what the integral state
 //!   contributes, so a change of `Kp` or `Ti` mid-run would make `u` jump; the limits only
 //!   move the clip (and the anti-windup thresholds with it), as the FISC's tunable limits do.
@@ -37,14 +38,11 @@
 //!   (ModelStructure says so).
 //! - **Non-finite integral.** A step whose integral would not be finite is refused, leaving the
 //!   model as it was.
-//! - **Tuning that has no answer** (no real trim root, a non-positive channel gain, lag or
-//!   damping, a negative stiffness past `psi = pi/2`) is a [`tuning::TuningError`], never a
-//!   guess; for Table 2 it does not happen (tested).
 #![forbid(unsafe_code)]
 pub mod fmu;
+pub mod gains;
 pub mod law;
 pub mod presets;
-pub mod tuning;
 
 pub use fmu::PidFmu;
 pub use law::{AxisEvaluation, AxisPid, PidConfig, PidInputs, PidOutputs, PidState, Reference};

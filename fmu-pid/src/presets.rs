@@ -5,8 +5,8 @@
 //! - `robust`: `u2_min = -0.4455`, which keeps the tail rotor above the turning point
 //!   `-b2/(2 a2)` of its torque curve, below which it loses authority.
 //!
-//! Neither sets the gains: they keep their Ziegler-Nichols defaults (computed by
-//! [`crate::tuning`], never written as decimals). Every PID parameter is a Real, so a preset
+//! Neither sets the gains: they keep their Ziegler-Nichols defaults ([`crate::gains`], from the
+//! plant FMU's linearization). Every PID parameter is a Real, so a preset
 //! value is a plain `f64`.
 //!
 //! The same sets ship as SSP 1.0 parameter-value files `resources/paper.ssv` and

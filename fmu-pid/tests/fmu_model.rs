@@ -5,7 +5,7 @@
 
 use fmi_export::{Causality, Model, StateReader, StateWriter, Value, Variability, Variable};
 use fmu_pid::PidFmu;
-use fmu_pid::tuning::{NominalPlant, table2_tuning};
+use fmu_pid::gains::{PHI_ULTIMATE, PSI_ULTIMATE};
 
 fn variable(name: &str) -> &'static Variable<PidFmu> {
     PidFmu::declaration()
@@ -178,14 +178,17 @@ fn declared_feedthrough_is_exactly_what_moves_each_output() {
 #[test]
 fn start_gains_are_the_computed_ziegler_nichols_gains() {
     let model = PidFmu::new();
-    let tuning = table2_tuning().unwrap();
+    let (psi, phi) = (
+        PSI_ULTIMATE.classic_pid(-1.0, 1.0),
+        PHI_ULTIMATE.classic_pid(-1.0, 1.0),
+    );
     for (name, value) in [
-        ("Kp_psi", tuning.psi.gains.kp),
-        ("Ti_psi", tuning.psi.gains.ti),
-        ("Td_psi", tuning.psi.gains.td),
-        ("Kp_phi", tuning.phi.gains.kp),
-        ("Ti_phi", tuning.phi.gains.ti),
-        ("Td_phi", tuning.phi.gains.td),
+        ("Kp_psi", psi.kp),
+        ("Ti_psi", psi.ti),
+        ("Td_psi", psi.td),
+        ("Kp_phi", phi.kp),
+        ("Ti_phi", phi.ti),
+        ("Td_phi", phi.td),
         ("u1_min", -1.0),
         ("u1_max", 1.0),
         ("u2_min", -1.0),
@@ -194,8 +197,8 @@ fn start_gains_are_the_computed_ziegler_nichols_gains() {
         assert_eq!(get_real(&model, name).to_bits(), value.to_bits(), "{name}");
     }
     // Independently of the tuning code's structure: 0.6 Ku, Tu/2, Tu/8 of the ultimate points.
-    assert_eq!(get_real(&model, "Kp_psi"), 0.6 * tuning.psi.ultimate.gain);
-    assert_eq!(get_real(&model, "Ti_phi"), tuning.phi.ultimate.period / 2.0);
+    assert_eq!(get_real(&model, "Kp_psi"), 0.6 * PSI_ULTIMATE.gain);
+    assert_eq!(get_real(&model, "Ti_phi"), PHI_ULTIMATE.period / 2.0);
     assert!((get_real(&model, "Kp_psi") - 0.6 * 0.2538).abs() < 1e-4);
     assert!((get_real(&model, "Td_phi") - 3.4455 / 8.0).abs() < 1e-4);
     for name in INPUTS {
@@ -211,29 +214,6 @@ fn start_gains_are_the_computed_ziegler_nichols_gains() {
         ),
         (0.0, 50.0, 1e-3)
     );
-}
-
-#[test]
-fn the_nominal_plant_is_the_plants_table_2() {
-    let plant = fmu_plant::model::Ce150Parameters::default();
-    let nominal = NominalPlant::default();
-    let pairs = [
-        (nominal.tau_g, plant.tau_g),
-        (nominal.a1, plant.a1),
-        (nominal.b1, plant.b1),
-        (nominal.a2, plant.a2),
-        (nominal.b2, plant.b2),
-        (nominal.b_psi, plant.b_psi),
-        (nominal.i_psi, plant.i_psi),
-        (nominal.b_phi, plant.b_phi),
-        (nominal.i_phi, plant.i_phi),
-        (nominal.t1, plant.t1),
-        (nominal.t2, plant.t2),
-        (nominal.k_r, plant.k_r),
-    ];
-    for (i, (a, b)) in pairs.into_iter().enumerate() {
-        assert_eq!(a, b, "parameter #{i}");
-    }
 }
 
 #[test]
@@ -467,12 +447,11 @@ fn documentation_covers_law_tuning_presets_and_expectation() {
         assert!(html.contains(needle), "documentation lacks {needle:?}");
     }
     // The figures it quotes are the computed ones, at the quoted rounding.
-    let tuning = table2_tuning().unwrap();
     for (quoted, value, decimals) in [
-        ("psi Ku = 0.2538", tuning.psi.ultimate.gain, 4),
-        ("Tu = 1.764 s", tuning.psi.ultimate.period, 3),
-        ("phi Ku = 1.3995", tuning.phi.ultimate.gain, 4),
-        ("Tu = 3.445 s", tuning.phi.ultimate.period, 3),
+        ("psi Ku = 0.2538", PSI_ULTIMATE.gain, 4),
+        ("Tu = 1.764 s", PSI_ULTIMATE.period, 3),
+        ("phi Ku = 1.3995", PHI_ULTIMATE.gain, 4),
+        ("Tu = 3.445 s", PHI_ULTIMATE.period, 3),
     ] {
         assert!(html.contains(quoted), "documentation lacks {quoted:?}");
         let number: f64 = quoted

@@ -11,6 +11,8 @@
 //! - [`interconnection`]: connected components' models, closed and with one loop broken;
 //! - [`partition`]: decentralized design: a state partition per input-output pair (given, or
 //!   by the nearest-output rule) and the channels with the cross-couplings dropped;
+//! - [`system`]: any ME FMU or system of them as a plant (the master's continuous system and
+//!   its Jacobian), linearized at a trim or its start, with loops broken at control inputs;
 //! - [`ziegler_nichols`]: the ultimate point of a channel and the classic PID rule.
 #![forbid(unsafe_code)]
 
@@ -21,6 +23,7 @@ pub mod interconnection;
 pub mod operating;
 pub mod partition;
 pub mod state_space;
+pub mod system;
 pub mod trim;
 pub mod ziegler_nichols;
 

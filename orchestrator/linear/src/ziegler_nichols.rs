@@ -147,3 +147,51 @@ mod tests {
         assert!(e.0.contains("never reaches -180"), "{}", e.0);
     }
 }
+
+/// One channel's Ziegler-Nichols design.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ChannelTuning {
+    pub input: String,
+    pub output: String,
+    /// The states of the channel's subsystem (the others held at the operating point).
+    pub states: Vec<String>,
+    pub ultimate: UltimatePoint,
+    pub gains: PidGains,
+}
+
+/// The decentralized Ziegler-Nichols design of `model` for `pairs` (input, output indices):
+/// each channel on its subsystem, `partition[k]` the states of pair `k` (`None`: the
+/// nearest-output rule of [`crate::partition`]), its ultimate point searched over two decades
+/// around its poles.
+pub fn decentralized(
+    model: &crate::StateSpace,
+    pairs: &[(usize, usize)],
+    partition: Option<Vec<Vec<usize>>>,
+) -> Result<Vec<ChannelTuning>, LinearError> {
+    let partition = match partition {
+        Some(p) => p,
+        None => crate::partition::nearest_output(model, pairs)?,
+    };
+    pairs
+        .iter()
+        .zip(&partition)
+        .map(|(&(input, output), states)| {
+            let channel = crate::partition::channel(model, states, input, output);
+            let label = format!("{} -> {}", model.inputs[input], model.outputs[output]);
+            let (low, high) = crate::frequency::default_range(&channel.eigenvalues()?);
+            let ultimate = ultimate_point(
+                &mut |w| Ok(channel.frequency_response(w)?[(0, 0)]),
+                low,
+                high,
+            )
+            .map_err(|e| LinearError(format!("{label}: {e}")))?;
+            Ok(ChannelTuning {
+                input: model.inputs[input].clone(),
+                output: model.outputs[output].clone(),
+                states: channel.states.clone(),
+                gains: PidGains::classic(&ultimate),
+                ultimate,
+            })
+        })
+        .collect()
+}

@@ -7,12 +7,15 @@
 //! - `report`: the whole study as one self-contained HTML page;
 //! - `info FMU`: what `fmpy info` shows;
 //! - `sweep SPEC.toml`: a parameter grid / Monte Carlo study of one scenario on every core;
-//! - `tune SPEC.toml`: robust tuning of a controller's parameters (the best as a preset).
+//! - `tune SPEC.toml`: robust tuning of a controller's parameters (the best as a preset);
+//!   `tune --method ziegler-nichols`: the classic gains from a plant FMU's linearization;
+//! - `linearize FMU|SYSTEM`: trim, linear model, eigenvalues, Bode figure, loop margins.
 //!
 //! `main.rs` parses and calls [`execute`]; every failure comes back as one [`CliError`] line.
 
 mod compare;
 mod info;
+mod linearize;
 pub mod logger;
 mod model_exchange;
 mod progress;
@@ -98,6 +101,9 @@ pub enum Command {
     },
     /// Run a parameter grid and/or Monte Carlo study of one scenario on every core.
     Sweep(sweep::SweepArgs),
+    /// Linearize an ME FMU or system at a trim or its start: A, B, C, D, eigenvalues, Bode
+    /// figure, loop margins.
+    Linearize(linearize::LinearizeArgs),
     /// Tune a controller's parameters over scenarios and a Monte Carlo sample; write the best
     /// as a preset.
     Tune(tune::TuneArgs),
@@ -335,6 +341,7 @@ pub fn execute(cli: Cli) -> CliResult<Outcome> {
         Command::Info { fmu } => done(info::info(&fmu)),
         Command::Sweep(args) => done(sweep::sweep(&args, quiet)),
         Command::Tune(args) => done(tune::tune(&args, quiet)),
+        Command::Linearize(args) => done(linearize::linearize_command(&args, quiet)),
     }
 }
 

@@ -13,16 +13,46 @@ use ce150_study::tune::{Evaluation, TuneOptions, TuneSpec, Tuner};
 
 use super::{CliError, CliResult, print};
 
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MethodArg {
+    /// Robust tuning from a spec (argmin's Nelder-Mead on the study's scenarios).
+    NelderMead,
+    /// The classic Ziegler-Nichols rules on the decentralized channels of a plant FMU's
+    /// linearization at a trim.
+    ZieglerNichols,
+}
+
 #[derive(clap::Args, Debug)]
 pub struct TuneArgs {
-    /// The tuning spec (TOML; see the README's "Tuning" section and tuning/).
-    pub spec: PathBuf,
+    /// The tuning spec (TOML; see the README's "Tuning" section and tuning/); not with
+    /// --method ziegler-nichols.
+    pub spec: Option<PathBuf>,
+    /// The method: nelder-mead (a spec's robust tuning, the default) or ziegler-nichols.
+    #[arg(long, value_enum)]
+    pub method: Option<MethodArg>,
+    /// Ziegler-Nichols: the plant (an ME FMU, or a system of them).
+    #[arg(long)]
+    pub plant: Option<PathBuf>,
+    /// Ziegler-Nichols: hold NAME at VALUE in the trim (repeatable; see `linearize --trim`).
+    #[arg(long = "trim", value_name = "NAME=VALUE")]
+    pub trim: Vec<String>,
+    /// Ziegler-Nichols: start the trim's Newton iteration with NAME at VALUE (repeatable).
+    #[arg(long = "guess", value_name = "NAME=VALUE")]
+    pub guess: Vec<String>,
+    /// Ziegler-Nichols: the input-output pairs of the decentralized design, `INPUT:OUTPUT,...`.
+    #[arg(long, value_delimiter = ',', value_name = "INPUT:OUTPUT,...")]
+    pub pairs: Vec<String>,
+    /// Ziegler-Nichols: the states of the subsystem of an output, `OUTPUT=STATE,STATE,...`
+    /// (repeatable; all or none). Default: the nearest-output rule (docs/model.md section 10).
+    #[arg(long = "subsystem", value_name = "OUTPUT=STATES")]
+    pub subsystems: Vec<String>,
     /// Worker threads (default: every core).
     #[arg(long, short)]
     pub jobs: Option<usize>,
-    /// The table of every evaluation (CSV).
-    #[arg(long, default_value = "tune.csv")]
-    pub output_file: PathBuf,
+    /// The table of every evaluation (CSV; default tune.csv), or with ziegler-nichols the
+    /// design as JSON.
+    #[arg(long)]
+    pub output_file: Option<PathBuf>,
     /// The best parameters as a preset (an SSP 1.0 .ssv file: the start preset's values with
     /// the tuned ones replaced).
     #[arg(long, default_value = "tuned.ssv")]
@@ -90,11 +120,36 @@ fn write_file(path: &Path, text: &str) -> CliResult {
 }
 
 pub fn tune(args: &TuneArgs, quiet: bool) -> CliResult {
+    match args.method {
+        Some(MethodArg::ZieglerNichols) => return ziegler_nichols(args, quiet),
+        Some(MethodArg::NelderMead) | None => {}
+    }
+    let zn_only = [
+        (args.plant.is_some(), "--plant"),
+        (!args.trim.is_empty(), "--trim"),
+        (!args.guess.is_empty(), "--guess"),
+        (!args.pairs.is_empty(), "--pairs"),
+        (!args.subsystems.is_empty(), "--subsystem"),
+    ];
+    if let Some((_, option)) = zn_only.iter().find(|(given, _)| *given) {
+        return Err(CliError(format!(
+            "{option} is an option of --method ziegler-nichols"
+        )));
+    }
+    let Some(spec_file) = &args.spec else {
+        return Err(CliError(
+            "give a tuning spec (TOML), or --method ziegler-nichols --plant FMU".into(),
+        ));
+    };
     let jobs = worker_threads(args.jobs, "--jobs")?;
-    if args.output_file.extension().and_then(|e| e.to_str()) != Some("csv") {
+    let output_file = args
+        .output_file
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("tune.csv"));
+    if output_file.extension().and_then(|e| e.to_str()) != Some("csv") {
         return Err(CliError(format!(
             "--output-file {}: expected a .csv file",
-            args.output_file.display()
+            output_file.display()
         )));
     }
     if args.preset_file.extension().and_then(|e| e.to_str()) != Some("ssv") {
@@ -112,7 +167,7 @@ pub fn tune(args: &TuneArgs, quiet: bool) -> CliResult {
             .unwrap_or("tuned")
             .to_string(),
     };
-    let spec = TuneSpec::read(&args.spec)?;
+    let spec = TuneSpec::read(spec_file)?;
     let options = TuneOptions {
         sweep: SweepOptions {
             jobs: Some(jobs),
@@ -133,12 +188,12 @@ pub fn tune(args: &TuneArgs, quiet: bool) -> CliResult {
     };
     let result = tuner.run(&options, &mut |e, budget| bar.update(e, budget))?;
     bar.finish();
-    write_file(&args.output_file, &result.table_csv(&tuner.spec))?;
+    write_file(&output_file, &result.table_csv(&tuner.spec))?;
     let best = result.best();
     let comment = vec![
         format!(
             "Written by `orchestrator tune {}`: evaluation {} of {} ({}).",
-            args.spec.display(),
+            spec_file.display(),
             best.index,
             result.evaluations.len(),
             result.stopped
@@ -166,7 +221,7 @@ pub fn tune(args: &TuneArgs, quiet: bool) -> CliResult {
     write_file(&args.preset_file, &text)?;
     if !quiet {
         let mut text = result.text(&tuner.spec);
-        text.push_str(&format!("table: {}\n", args.output_file.display()));
+        text.push_str(&format!("table: {}\n", output_file.display()));
         text.push_str(&format!("preset: {}\n", args.preset_file.display()));
         print(&text);
     }
@@ -176,6 +231,127 @@ pub fn tune(args: &TuneArgs, quiet: bool) -> CliResult {
              infeasible ({})",
             best.score.violated.join("; ")
         );
+    }
+    Ok(())
+}
+
+/// `--method ziegler-nichols`: trim and linearize the plant, split it into the pairs'
+/// subsystems, and apply the classic rules to each channel.
+fn ziegler_nichols(args: &TuneArgs, quiet: bool) -> CliResult {
+    if args.spec.is_some() {
+        return Err(CliError(
+            "--method ziegler-nichols takes no spec: give --plant, --trim and --pairs".into(),
+        ));
+    }
+    let Some(plant) = &args.plant else {
+        return Err(CliError(
+            "--method ziegler-nichols needs --plant FMU".into(),
+        ));
+    };
+    if args.pairs.is_empty() {
+        return Err(CliError(
+            "--method ziegler-nichols needs --pairs INPUT:OUTPUT,...".into(),
+        ));
+    }
+    let pairs = args
+        .pairs
+        .iter()
+        .map(|p| {
+            p.split_once(':')
+                .map(|(i, o)| (i.trim().to_string(), o.trim().to_string()))
+                .filter(|(i, o)| !i.is_empty() && !o.is_empty())
+                .ok_or_else(|| CliError(format!("--pairs {p}: expected INPUT:OUTPUT")))
+        })
+        .collect::<CliResult<Vec<_>>>()?;
+    let subsystems = args
+        .subsystems
+        .iter()
+        .map(|s| {
+            let (output, states) = s.split_once('=').ok_or_else(|| {
+                CliError(format!("--subsystem {s}: expected OUTPUT=STATE,STATE,..."))
+            })?;
+            Ok((
+                output.trim().to_string(),
+                states
+                    .split(',')
+                    .map(|x| x.trim().to_string())
+                    .collect::<Vec<_>>(),
+            ))
+        })
+        .collect::<CliResult<Vec<_>>>()?;
+    let request = linear_analysis::system::LinearizeRequest {
+        inputs: pairs.iter().map(|(i, _)| i.clone()).collect(),
+        outputs: pairs.iter().map(|(_, o)| o.clone()).collect(),
+        trim: super::linearize::assignments(&args.trim, "--trim")?,
+        guess: super::linearize::assignments(&args.guess, "--guess")?,
+        ..Default::default()
+    };
+    let open = super::linearize::open_model(plant, &args.fmus, &[], false)?;
+    let lin = linear_analysis::system::linearize(&open, &request)?;
+    let model = &lin.model;
+    let indexed: Vec<(usize, usize)> = (0..pairs.len()).map(|k| (k, k)).collect();
+    let partition = if subsystems.is_empty() {
+        None
+    } else {
+        let mut parts = Vec::new();
+        for (k, output) in model.outputs.iter().enumerate() {
+            let (_, states) = subsystems
+                .iter()
+                .find(|(o, _)| output == o || output.ends_with(&format!(".{o}")))
+                .ok_or_else(|| {
+                    CliError(format!(
+                        "--subsystem: none for the output {} (give one per pair)",
+                        pairs[k].1
+                    ))
+                })?;
+            let indices = states
+                .iter()
+                .map(|name| {
+                    model
+                        .states
+                        .iter()
+                        .position(|s| s == name || s.ends_with(&format!(".{name}")))
+                        .ok_or_else(|| CliError(format!("--subsystem: no state {name}")))
+                })
+                .collect::<CliResult<Vec<_>>>()?;
+            parts.push(indices);
+        }
+        Some(parts)
+    };
+    let design = linear_analysis::ziegler_nichols::decentralized(model, &indexed, partition)?;
+    if let Some(path) = &args.output_file {
+        let value = serde_json::json!({
+            "method": "ziegler-nichols",
+            "rule": "Kp = 0.6 Ku, Ti = Tu / 2, Td = Tu / 8",
+            "operating_point": lin.json.operating_point,
+            "jacobian": lin.json.jacobian,
+            "channels": design,
+        });
+        write_file(path, &serde_json::to_string_pretty(&value)?)?;
+    }
+    if !quiet {
+        let mut text = format!(
+            "Ziegler-Nichols on the decentralized channels at the {} (Jacobians from {}):\n",
+            lin.json.operating_point.kind, lin.json.jacobian
+        );
+        text.push_str(&format!(
+            "{:<24} {:>12} {:>14} {:>14} {:>14} {:>14} {:>14}  subsystem\n",
+            "channel", "w_u [rad/s]", "Ku", "Tu [s]", "Kp", "Ti [s]", "Td [s]"
+        ));
+        for c in &design {
+            text.push_str(&format!(
+                "{:<24} {:>12.6} {:>14.9} {:>14.9} {:>14.9} {:>14.9} {:>14.9}  {}\n",
+                format!("{} -> {}", c.input, c.output),
+                c.ultimate.frequency,
+                c.ultimate.gain,
+                c.ultimate.period,
+                c.gains.kp,
+                c.gains.ti,
+                c.gains.td,
+                c.states.join(" ")
+            ));
+        }
+        print(&text);
     }
     Ok(())
 }
