@@ -246,6 +246,10 @@ fn bad_tune_specs_are_refused_before_anything_is_written() {
             SPEC.replace("samples = 2", "samples = 5"),
             "monte_carlo.samples",
         ),
+        (
+            SPEC.replace("iae = 1.0", "iea = 1.0"),
+            "objective.\"iea\": selects no metric",
+        ),
     ];
     for (text, expected) in cases {
         std::fs::write(dir.path().join("bad.toml"), &text).unwrap();

@@ -371,6 +371,42 @@ impl Tuner {
             }
         }
         let reference_values = reference.start_values(&spec)?;
+        // Every metric key selects something: a misspelt metric is refused, not ignored.
+        let keys = spec
+            .objective
+            .iter()
+            .map(|(k, _)| ("objective", k))
+            .chain(
+                spec.relative
+                    .iter()
+                    .map(|(k, _)| ("constraints.relative", k)),
+            )
+            .chain(spec.max.iter().map(|(k, _)| ("constraints.max", k)));
+        for (section, key) in keys {
+            let selects = bench.scenarios.iter().any(|sweep| {
+                sweep
+                    .metric_columns
+                    .iter()
+                    .any(|column| key.selects(&sweep.spec.scenario, column))
+            });
+            if !selects {
+                let mut metrics: Vec<&str> = bench
+                    .scenarios
+                    .iter()
+                    .flat_map(|s| s.metric_columns.iter())
+                    .map(|c| c.split_once('.').map_or(c.as_str(), |(_, m)| m))
+                    .collect();
+                metrics.sort_unstable();
+                metrics.dedup();
+                return Err(StudyError(format!(
+                    "{}: {section}.\"{}\": selects no metric of the scenarios (the metrics are \
+                     {})",
+                    spec.file.display(),
+                    key.text,
+                    metrics.join(", ")
+                )));
+            }
+        }
         Ok(Self {
             spec,
             bench,

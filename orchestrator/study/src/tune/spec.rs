@@ -46,7 +46,7 @@ struct RawParameter {
     start: Option<f64>,
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawConstraints {
     #[serde(default = "default_true")]
@@ -55,6 +55,17 @@ struct RawConstraints {
     relative: BTreeMap<String, f64>,
     #[serde(default)]
     max: BTreeMap<String, f64>,
+}
+
+/// No `[constraints]` table: divergence is still a violation.
+impl Default for RawConstraints {
+    fn default() -> Self {
+        Self {
+            no_divergence: true,
+            relative: BTreeMap::new(),
+            max: BTreeMap::new(),
+        }
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -521,7 +532,7 @@ iae = 1.0
                 format!("{MINIMAL}\n[optimizer]\nmethod = \"cma\"\n"),
                 "optimizer.method",
             ),
-            (format!("{MINIMAL}\nwat = 1\n"), "unknown field"),
+            (format!("wat = 1\n{MINIMAL}"), "unknown field"),
             (MINIMAL.replace("iae = 1.0", ""), "nothing to minimize"),
             (
                 MINIMAL.replace("high = 3.0", "high = 3.0\nstart = 4.0"),
