@@ -187,6 +187,31 @@ impl Instance {
         options: InstantiateOptions,
         fmu_type: fmi2Type,
     ) -> Result<Instance, FmiError> {
+        // The interface's library, model identifier and instantiation flags.
+        let interface = if fmu_type == fmi2Type::ModelExchange {
+            fmu.model_exchange_library
+                .as_ref()
+                .zip(fmu.model_exchange())
+                .map(|(library, me)| {
+                    let flags = (
+                        me.can_be_instantiated_only_once_per_process,
+                        me.needs_execution_tool,
+                        me.can_get_and_set_fmu_state,
+                        me.can_serialize_fmu_state,
+                    );
+                    (library, me.model_identifier.as_str(), flags)
+                })
+        } else {
+            fmu.co_simulation().map(|cs| {
+                let flags = (
+                    cs.can_be_instantiated_only_once_per_process,
+                    cs.needs_execution_tool,
+                    cs.can_get_and_set_fmu_state,
+                    cs.can_serialize_fmu_state,
+                );
+                (&fmu.library, cs.model_identifier.as_str(), flags)
+            })
+        };
         let error = |kind, logged_message| FmiError {
             instance_name: instance_name.to_owned(),
             model_identifier: fmu.model_identifier().to_owned(),
@@ -194,6 +219,18 @@ impl Instance {
             kind,
             logged_message,
         };
+        let Some((library, model_identifier, flags)) = interface else {
+            let kind = if fmu_type == fmi2Type::ModelExchange {
+                FmiErrorKind::ModelExchangeUnavailable(
+                    fmu.model_exchange_unavailable().unwrap_or_default(),
+                )
+            } else {
+                FmiErrorKind::NotCoSimulation
+            };
+            return Err(error(kind, None));
+        };
+        let (only_once, needs_execution_tool, can_get_and_set_fmu_state, can_serialize_fmu_state) =
+            flags;
         let c_string =
             |text: &str| CString::new(text).map_err(|_| error(FmiErrorKind::InteriorNul, None));
         let strings = [
@@ -202,11 +239,8 @@ impl Instance {
             c_string(fmu.resource_uri())?,
         ];
 
-        let library = Arc::clone(&fmu.library);
-        if fmu
-            .co_simulation()
-            .can_be_instantiated_only_once_per_process
-        {
+        let library = Arc::clone(library);
+        if only_once {
             if library
                 .live_instances
                 .compare_exchange(0, 1, Ordering::AcqRel, Ordering::Acquire)
@@ -261,24 +295,13 @@ impl Instance {
             // SAFETY: no instance was created, so the FMU holds no pointer into the environment.
             unsafe { InstanceEnvironment::free(environment) };
             library.live_instances.fetch_sub(1, Ordering::AcqRel);
-            let kind = if fmu.co_simulation().needs_execution_tool {
+            let kind = if needs_execution_tool {
                 FmiErrorKind::NeedsExecutionTool
             } else {
                 FmiErrorKind::InstantiateFailed
             };
             return Err(error(kind, logged));
         };
-        let co_simulation = fmu.co_simulation();
-        let (can_get_and_set_fmu_state, can_serialize_fmu_state) =
-            match (fmu_type, &fmu.model_description().model_exchange) {
-                (fmi2Type::ModelExchange, Some(me)) => {
-                    (me.can_get_and_set_fmu_state, me.can_serialize_fmu_state)
-                }
-                _ => (
-                    co_simulation.can_get_and_set_fmu_state,
-                    co_simulation.can_serialize_fmu_state,
-                ),
-            };
         Ok(Instance {
             component,
             environment,
@@ -287,7 +310,7 @@ impl Instance {
             _instantiate_strings: strings,
             id: NEXT_INSTANCE_ID.fetch_add(1, Ordering::Relaxed),
             name: instance_name.to_owned(),
-            model_identifier: fmu.model_identifier().to_owned(),
+            model_identifier: model_identifier.to_owned(),
             can_get_and_set_fmu_state,
             can_serialize_fmu_state,
             fatal: false,
@@ -360,20 +383,43 @@ impl Instance {
     }
 
     /// Before every call: refuses after Fatal, frees dropped states, returns the logger mark.
-    #[inline]
+    /// One test on the hot path (neither is the case), the rest out of line.
+    #[inline(always)]
     fn begin(&mut self, function: &'static str) -> Result<u64, FmiError> {
-        if self.fatal {
-            return Err(self.error(function, FmiErrorKind::AfterFatal, None));
-        }
-        if self.released_states.pending.load(Ordering::Acquire) {
-            self.free_released_states();
+        if self.fatal || self.released_states.pending.load(Ordering::Acquire) {
+            self.begin_slowly(function)?;
         }
         Ok(self.logger().mark())
     }
 
-    /// After every call: the status as a `Result`.
-    #[inline]
+    #[cold]
+    #[inline(never)]
+    fn begin_slowly(&mut self, function: &'static str) -> Result<(), FmiError> {
+        if self.fatal {
+            return Err(self.refusal(function, FmiErrorKind::AfterFatal));
+        }
+        self.free_released_states();
+        Ok(())
+    }
+
+    /// After every call: the status as a `Result` (`fmi2OK` at once, the rest out of line).
+    #[inline(always)]
     fn finish(
+        &mut self,
+        function: &'static str,
+        status: fmi2Status,
+        mark: u64,
+    ) -> Result<(), FmiError> {
+        if status == fmi2Status::OK {
+            Ok(())
+        } else {
+            self.finish_slowly(function, status, mark)
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn finish_slowly(
         &mut self,
         function: &'static str,
         status: fmi2Status,
@@ -415,14 +461,25 @@ impl Instance {
     }
 
     /// Checks argument lengths (before `begin`, so nothing is called on a mismatch).
-    #[inline]
+    #[inline(always)]
     fn check_lengths(
         &self,
         function: &'static str,
         vrs: usize,
         values: usize,
     ) -> Result<(), FmiError> {
-        same_length(vrs, values).map_err(|kind| self.error(function, kind, None))
+        match same_length(vrs, values) {
+            Ok(()) => Ok(()),
+            Err(kind) => Err(self.refusal(function, kind)),
+        }
+    }
+
+    /// An error of a call refused before the FMU is called (out of line: never on the hot
+    /// path).
+    #[cold]
+    #[inline(never)]
+    fn refusal(&self, function: &'static str, kind: FmiErrorKind) -> FmiError {
+        self.error(function, kind, None)
     }
 
     #[cold]
@@ -593,14 +650,29 @@ impl Instance {
         let status = unsafe {
             (self.functions().fmi2GetReal)(self.c(), vrs.as_ptr(), vrs.len(), values.as_mut_ptr())
         };
+        if self.trace.is_some() {
+            self.trace_real_values(F, vrs, values, status);
+        }
+        self.finish(F, status, mark)
+    }
+
+    /// The trace line of a Real get or set (out of line: tracing is off on the hot path).
+    #[cold]
+    #[inline(never)]
+    fn trace_real_values(
+        &self,
+        function: &'static str,
+        vrs: &[u32],
+        values: &[f64],
+        status: fmi2Status,
+    ) {
         if let Some(trace) = &self.trace {
-            let mut line = trace.line(F, Some(self.c()));
+            let mut line = trace.line(function, Some(self.c()));
             line.value_references("vr", vrs)
                 .integer("nvr", vrs.len())
                 .reals("value", values);
             trace.emit(&self.name, line.status(status));
         }
-        self.finish(F, status, mark)
     }
 
     /// `fmi2SetReal`: sets the variable `vrs[i]` to `values[i]`. No allocation.
@@ -612,12 +684,8 @@ impl Instance {
         let status = unsafe {
             (self.functions().fmi2SetReal)(self.c(), vrs.as_ptr(), vrs.len(), values.as_ptr())
         };
-        if let Some(trace) = &self.trace {
-            let mut line = trace.line(F, Some(self.c()));
-            line.value_references("vr", vrs)
-                .integer("nvr", vrs.len())
-                .reals("value", values);
-            trace.emit(&self.name, line.status(status));
+        if self.trace.is_some() {
+            self.trace_real_values(F, vrs, values, status);
         }
         self.finish(F, status, mark)
     }
@@ -811,14 +879,27 @@ impl Instance {
                 flag,
             )
         };
+        if self.trace.is_some() {
+            self.trace_do_step(
+                current_communication_point,
+                communication_step_size,
+                flag,
+                status,
+            );
+        }
+        self.finish(F, status, mark)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn trace_do_step(&self, point: f64, step: f64, flag: fmi2Boolean, status: fmi2Status) {
         if let Some(trace) = &self.trace {
-            let mut line = trace.line(F, Some(self.c()));
-            line.real("currentCommunicationPoint", current_communication_point)
-                .real("communicationStepSize", communication_step_size)
+            let mut line = trace.line("fmi2DoStep", Some(self.c()));
+            line.real("currentCommunicationPoint", point)
+                .real("communicationStepSize", step)
                 .integer("noSetFMUStatePriorToCurrentPoint", flag);
             trace.emit(&self.name, line.status(status));
         }
-        self.finish(F, status, mark)
     }
 
     /// `fmi2SetRealInputDerivatives`: the `orders[i]`-th time derivative of input `vrs[i]`.

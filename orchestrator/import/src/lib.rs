@@ -49,7 +49,7 @@ mod me;
 mod trace;
 
 pub use error::{FmiError, FmiErrorKind, ImportError};
-pub use fmu::{Fmu, FmuInfo, FmuOptions, PLATFORM, inspect};
+pub use fmu::{Fmu, FmuInfo, FmuOptions, Interface, PLATFORM, inspect};
 pub use instance::{FmuState, Instance, InstantiateOptions};
 pub use jacobian::{JacobianAssembler, JacobianLayout, JacobianMethod};
 pub use library::{Fmi2Functions, preload_global_library};

@@ -10,8 +10,8 @@ use super::error::MasterError;
 use super::gauss_seidel::GaussSeidel;
 use super::jacobi::{Jacobi, JacobiThreads};
 use super::plan::Plan;
-use super::recorder::{Progress, Recorder};
-use super::results::{MAX_RETAINED_VALUES, Results, write_header};
+use super::recorder::{Progress, Recorder, RowColumns, RowObserver};
+use super::results::{MAX_RETAINED_VALUES, Results};
 use super::settings::{Algorithm, MasterSettings, RecordEvery, TimeGrid};
 use super::signals::Signals;
 use super::unit::CoSimulationUnit;
@@ -42,8 +42,10 @@ pub struct Master<U = Box<dyn CoSimulationUnit + Send>> {
 }
 
 /// A run that a component ended before the stop time, as FMI 2.0 lets it: `fmi2DoStep` returned
-/// `fmi2Discard` and `fmi2GetBooleanStatus(fmi2Terminated)` said true. The results end at `time`,
-/// the communication point the refused step started from.
+/// `fmi2Discard` and `fmi2GetBooleanStatus(fmi2Terminated)` said true. The results end at `time`:
+/// the communication point the refused step started from, or, for a one-FMU run whose FMU says
+/// it got further (`fmi2LastSuccessfulTime`), that time, with a last row of the outputs there
+/// (as FMPy and fmusim record it).
 #[derive(Clone, Debug, PartialEq)]
 pub struct EarlyEnd {
     pub component: String,
@@ -72,7 +74,13 @@ impl<U: CoSimulationUnit + Send> Master<U> {
         }
         let grid = TimeGrid::new(settings.start_time, settings.stop_time, settings.step_size)?;
         let every = RecordEvery::new(&grid, settings.step_size, settings.output_interval)?;
-        let plan = Plan::new(system, signals, &settings.recording, &settings.retain)?;
+        let plan = Plan::observed(
+            system,
+            signals,
+            &settings.recording,
+            &settings.retain,
+            &settings.observe,
+        )?;
         if plan.keep_rows {
             let columns = plan.kept.len() + 1;
             let rows = every.count();
@@ -121,23 +129,16 @@ impl<U: CoSimulationUnit + Send> Master<U> {
             .map(|(name, _)| name.as_str())
     }
 
+    /// The index of column `name` in the rows a [`RowObserver`] sees: a recorded column, a
+    /// system output (the column of what feeds it), or a name of [`MasterSettings::observe`].
+    pub fn column_index(&self, name: &str) -> Option<usize> {
+        self.plan.column_index(name)
+    }
+
     /// Renames the recorded columns (before the run; e.g. to drop the `component.` prefix of a
     /// one-FMU run): the output stream's header and the results use the new names.
     pub fn rename_columns(&mut self, mut rename: impl FnMut(&str) -> String) {
-        for (name, _) in &mut self.plan.columns {
-            let renamed = rename(name);
-            for (_, column) in &mut self.plan.aliases {
-                if column == name {
-                    *column = renamed.clone();
-                }
-            }
-            for kept in &mut self.plan.kept_names {
-                if kept == name {
-                    *kept = renamed.clone();
-                }
-            }
-            *name = renamed;
-        }
+        self.plan.rename_columns(&mut rename);
     }
 
     /// The number of rows recorded by the run (streamed or kept).
@@ -178,7 +179,21 @@ impl<U: CoSimulationUnit + Send> Master<U> {
     /// columns that [`MasterSettings::retain`] keeps. The stream is flushed at the end.
     pub fn run_streaming(
         &mut self,
+        stream: Option<&mut dyn Write>,
+        progress: impl FnMut(Progress),
+    ) -> Result<Results, MasterError> {
+        self.run_observed(stream, None, progress)
+    }
+
+    /// [`Master::run_streaming`], showing every recorded row to `observer` as it is recorded
+    /// (see [`RowObserver`]; its columns are the recorded ones, then those only kept or
+    /// [`MasterSettings::observe`]d, [`Master::column_index`]). With no stream, nothing
+    /// [`MasterSettings::retain`]ed and an observer, a run keeps nothing but what the observer
+    /// keeps.
+    pub fn run_observed(
+        &mut self,
         mut stream: Option<&mut dyn Write>,
+        observer: Option<&mut dyn RowObserver>,
         mut progress: impl FnMut(Progress),
     ) -> Result<Results, MasterError> {
         if self.finished {
@@ -187,25 +202,19 @@ impl<U: CoSimulationUnit + Send> Master<U> {
             ));
         }
         self.finished = true;
+        let mut observer = observer;
+        if let Some(observer) = observer.as_deref_mut() {
+            observer
+                .start(&RowColumns { plan: &self.plan })
+                .map_err(MasterError::InvalidSettings)?;
+        }
         self.initialize()?;
 
         let streamed = self.plan.streamed;
         if let Some(writer) = stream.as_deref_mut() {
-            let names = std::iter::once("time").chain(
-                self.plan.columns[..streamed]
-                    .iter()
-                    .map(|(n, _)| n.as_str()),
-            );
-            write_header(writer, names).map_err(MasterError::Output)?;
+            self.plan.write_header(writer)?;
         }
-        let kept_names: Vec<String> = if self.plan.keep_rows {
-            self.plan.kept_names.clone()
-        } else {
-            self.plan.columns[..streamed]
-                .iter()
-                .map(|(n, _)| n.clone())
-                .collect()
-        };
+        let kept_names = self.plan.result_names();
         let capacity = if self.plan.keep_rows {
             self.every.count()
         } else {
@@ -213,29 +222,47 @@ impl<U: CoSimulationUnit + Send> Master<U> {
         };
         let mut results = Results::with_capacity(kept_names, capacity);
         let steps = self.grid.steps();
-        let mut recorder = Recorder {
-            columns: &self.plan.columns,
-            row: vec![0.0; self.plan.columns.len()],
-            stream: match stream.as_mut() {
+        let mut recorder = Recorder::new(
+            &self.plan.columns,
+            match stream.as_mut() {
                 Some(writer) => Some((&mut **writer as &mut dyn Write, streamed)),
                 None => None,
             },
-            results: &mut results,
-            kept: &self.plan.kept,
-            keep_rows: self.plan.keep_rows,
-            every: self.every,
-            progress: &mut progress,
-            progress_every: (steps / 100).max(1),
+            &mut results,
+            &self.plan.kept,
+            self.plan.keep_rows,
+            self.every,
+            &mut progress,
             steps,
-            rows: 0,
-        };
-        let outcome = self.algorithm.run(
+            match observer {
+                Some(observer) => Some(&mut *observer as &mut dyn RowObserver),
+                None => None,
+            },
+        );
+        let mut outcome = self.algorithm.run(
             &mut self.units,
             &self.plan,
             &mut self.buffers,
             &self.grid,
             &mut recorder,
         );
+        // A one-FMU run that its FMU ended inside a step: the row where the FMU stopped.
+        let mut ended_at = None;
+        if let Err(MasterError::Unit { time, source, .. }) = &outcome
+            && source.is_termination()
+            && let ([unit], [io]) = (self.units.as_mut_slice(), self.plan.units.as_slice())
+            && let Some(t_end) = unit.last_successful_time().filter(|t_end| t_end > time)
+        {
+            let row = io
+                .outputs
+                .get(unit, &mut self.buffers)
+                .map_err(|(call, e)| MasterError::unit(&io.name, call, t_end, e))
+                .and_then(|()| recorder.record(steps, t_end, &self.buffers));
+            match row {
+                Ok(()) => ended_at = Some(t_end),
+                Err(error) => outcome = Err(error),
+            }
+        }
         self.rows = recorder.rows;
         let mut stop = self.grid.time(steps);
         match outcome {
@@ -246,10 +273,10 @@ impl<U: CoSimulationUnit + Send> Master<U> {
                 source,
                 ..
             }) if source.is_termination() => {
-                stop = time;
+                stop = ended_at.unwrap_or(time);
                 self.ended_early = Some(EarlyEnd {
                     component,
-                    time,
+                    time: stop,
                     message: source.message().to_string(),
                 });
             }

@@ -35,7 +35,17 @@ pub fn info(path: &Path) -> CliResult {
     let _ = writeln!(out, "  {:<18} {}", "FMI Version", md.fmi_version);
     let _ = writeln!(out, "  {:<18} {}", "FMI Type", kinds.join(", "));
     let _ = writeln!(out, "  {:<18} {}", "Model Name", md.model_name);
-    let _ = writeln!(out, "  {:<18} {}", "Model Identifier", cs.model_identifier);
+    // Each interface loads the binary of its own model identifier.
+    let identifiers = match (&md.co_simulation, &md.model_exchange) {
+        (Some(cs), Some(me)) if cs.model_identifier != me.model_identifier => format!(
+            "{} (Co-Simulation), {} (Model Exchange)",
+            cs.model_identifier, me.model_identifier
+        ),
+        (Some(cs), _) => cs.model_identifier.clone(),
+        (None, Some(me)) => me.model_identifier.clone(),
+        (None, None) => String::new(),
+    };
+    let _ = writeln!(out, "  {:<18} {identifiers}", "Model Identifier");
     let _ = writeln!(
         out,
         "  {:<18} {}",
@@ -127,11 +137,20 @@ pub fn info(path: &Path) -> CliResult {
             v.description.as_deref().unwrap_or("")
         );
     }
+    // Every problem, marked: an error refuses the FMU (unless --no-check), a warning does not.
     let problems = md.check();
     if !problems.is_empty() {
-        let _ = writeln!(out, "\nProblems ({})\n", problems.len());
+        let errors = problems.iter().filter(|p| p.is_error()).count();
+        let warnings = problems.len() - errors;
+        let plural = |n: usize| if n == 1 { "" } else { "s" };
+        let _ = writeln!(
+            out,
+            "\nProblems ({errors} error{}, {warnings} warning{}; errors refuse the FMU unless --no-check)\n",
+            plural(errors),
+            plural(warnings)
+        );
         for p in problems {
-            let _ = writeln!(out, "  {p}");
+            let _ = writeln!(out, "  {:<8} {p}", p.severity.as_str());
         }
     }
     super::print(&out);

@@ -13,12 +13,7 @@ use super::system_run::{Console, algorithm, report_end};
 use super::{CliError, CliResult, Outcome, ScenarioArgs, StudyArgs, SystemArgs, report};
 
 pub fn find_scenario(name: &str) -> CliResult<&'static Scenario> {
-    scenarios::scenario(name).ok_or_else(|| {
-        CliError(format!(
-            "no scenario \"{name}\" (choose one of {})",
-            scenarios::names().join(", ")
-        ))
-    })
+    Ok(scenarios::find(name)?)
 }
 
 /// The request of the options shared by `scenario` and `compare`.
@@ -62,6 +57,8 @@ pub fn scenario(args: &ScenarioArgs, quiet: bool) -> CliResult<Outcome> {
         choice.variant = Some(law.variant().to_string());
     }
     let mut request = request(scenario, &args.study, a).with_controller(&choice);
+    // The metrics are computed as the run goes: columns are kept only for the figure.
+    request.keep_columns = a.plot.is_some();
     if let Some(system) = &args.system {
         request.system = SystemChoice::File(system.clone());
     }
