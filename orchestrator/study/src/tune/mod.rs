@@ -9,9 +9,9 @@
 //! **How a candidate is evaluated.** On the sweep engine: [`Tuner::prepare`] prepares one
 //! [`Sweep`] per scenario (its grid axes are the tuned parameters) and one for the Monte Carlo
 //! sample (the sweep spec's distributions and `[pass]`), each opening the system once. A
-//! candidate is every scenario run and every Monte Carlo sample at the candidate's values,
-//! run in parallel on a rayon pool with instances reused through `fmi2Reset` (a pool of idle
-//! sets per sweep). Every run's values come from the spec, the candidate and the sample index
+//! candidate is every scenario run and every Monte Carlo sample at the candidate's values, run
+//! in parallel on worker threads (`std::thread::scope`) with instances reused through
+//! `fmi2Reset` (a pool of idle sets per sweep). Every run's values come from the spec, the candidate and the sample index
 //! alone, so a candidate's score is the same for any number of jobs, and the optimizer, which
 //! is deterministic given its costs, takes the same path: the whole search is reproducible.
 //!
@@ -30,11 +30,11 @@ pub mod spec;
 
 use std::collections::HashMap;
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor, State};
 use argmin::solver::neldermead::NelderMead;
 use fmi_import::Instance;
-use rayon::prelude::*;
 
 use crate::StudyError;
 use crate::run::{self, ControllerChoice, StudyRequest, SystemChoice};
@@ -150,26 +150,49 @@ impl Bench {
             .collect()
     }
 
-    /// Runs every scenario and Monte Carlo sample at `values` on `pool`.
-    fn evaluate(&self, values: &[f64], samples: usize, pool: &rayon::ThreadPool) -> Outcome {
-        let mut jobs: Vec<(usize, usize)> = (0..self.scenarios.len()).map(|i| (i, 0)).collect();
+    /// Runs every scenario and Monte Carlo sample at `values` on `jobs` worker threads (each
+    /// takes the next run from a counter; instances come from the sweeps' idle sets).
+    fn evaluate(&self, values: &[f64], samples: usize, jobs: usize) -> Outcome {
+        let mut work: Vec<(usize, usize)> = (0..self.scenarios.len()).map(|i| (i, 0)).collect();
         if self.monte_carlo.is_some() {
-            jobs.extend((0..samples).map(|s| (self.scenarios.len(), s)));
+            work.extend((0..samples).map(|s| (self.scenarios.len(), s)));
         }
-        let rows: Vec<_> = pool.install(|| {
-            jobs.par_iter()
-                .filter_map(|&(i, sample)| {
-                    let sweep = self.sweep(i)?;
-                    let units = self.idle[i].lock().ok().and_then(|mut idle| idle.pop());
-                    let (row, units) =
-                        sweep.run_values(sample, sweep.values_at(values, sample), units, true);
-                    if let (Some(units), Ok(mut idle)) = (units, self.idle[i].lock()) {
-                        idle.push(units);
+        let next = AtomicUsize::new(0);
+        let done: Mutex<Vec<Option<(usize, crate::sweep::RunRow)>>> =
+            Mutex::new(vec![None; work.len()]);
+        let run = |k: usize| {
+            let (i, sample) = work[k];
+            let sweep = self.sweep(i)?;
+            let units = self.idle[i].lock().ok().and_then(|mut idle| idle.pop());
+            let (row, units) =
+                sweep.run_values(sample, sweep.values_at(values, sample), units, true);
+            if let (Some(units), Ok(mut idle)) = (units, self.idle[i].lock()) {
+                idle.push(units);
+            }
+            Some((i, row))
+        };
+        std::thread::scope(|scope| {
+            for _ in 0..jobs.clamp(1, work.len().max(1)) {
+                scope.spawn(|| {
+                    loop {
+                        let k = next.fetch_add(1, Ordering::Relaxed);
+                        if k >= work.len() {
+                            break;
+                        }
+                        let result = run(k);
+                        if let Ok(mut done) = done.lock() {
+                            done[k] = result;
+                        }
                     }
-                    Some((i, row))
-                })
-                .collect()
+                });
+            }
         });
+        let rows: Vec<(usize, crate::sweep::RunRow)> = done
+            .into_inner()
+            .unwrap_or_else(|p| p.into_inner())
+            .into_iter()
+            .flatten()
+            .collect();
         let mut scenarios = Vec::new();
         let mut passed = 0usize;
         let mut drawn = 0usize;
@@ -259,7 +282,7 @@ pub type Progress<'a> = dyn FnMut(&Evaluation, usize) + Send + 'a;
 struct Problem<'a> {
     tuner: &'a Tuner,
     reference: &'a Outcome,
-    pool: &'a rayon::ThreadPool,
+    jobs: usize,
     budget: usize,
     samples: usize,
     record: &'a Mutex<Record>,
@@ -323,7 +346,7 @@ impl CostFunction for Problem<'_> {
                 if done >= self.budget {
                     return Err(BudgetSpent.into());
                 }
-                let outcome = self.tuner.bench.evaluate(&values, self.samples, self.pool);
+                let outcome = self.tuner.bench.evaluate(&values, self.samples, self.jobs);
                 let score = score::score(&self.tuner.spec, &outcome, Some(self.reference));
                 let evaluation = Evaluation {
                     index: done + 1,
@@ -432,14 +455,14 @@ impl Tuner {
         options: &TuneOptions,
         progress: &mut Progress<'_>,
     ) -> Result<TuneResult, StudyError> {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(options.sweep.jobs.unwrap_or(0))
-            .build()
-            .map_err(|e| StudyError(format!("cannot start the worker pool: {e}")))?;
+        let jobs = match options.sweep.jobs {
+            Some(jobs) => jobs.max(1),
+            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        };
         let samples = self.samples();
         let outcome = self
             .reference
-            .evaluate(&self.reference_values, samples, &pool);
+            .evaluate(&self.reference_values, samples, jobs);
         let reference = Evaluation {
             index: 0,
             values: self.reference_values.clone(),
@@ -457,7 +480,7 @@ impl Tuner {
         let problem = Problem {
             tuner: self,
             reference: &reference.outcome,
-            pool: &pool,
+            jobs,
             budget,
             samples,
             record: &record,
