@@ -164,6 +164,81 @@ def test_report_writes_the_study(tmp_path):
         sorted(run["controller"] for run in study["runs"] if run["diverged"])
 
 
+def test_linearize_equals_the_cli(orchestrator_bin, tmp_path):
+    plant = FMU_DIR / "CE150.fmu"
+    cli = tmp_path / "lin.json"
+    # The README's command.
+    subprocess.run([orchestrator_bin, "linearize", plant, "--trim", "x[1]=0.5", "--trim", "x[5]=0",
+                    "--inputs", "u1,u2", "--outputs", "x[1],x[5]", "--guess", "u1=0.5",
+                    "--guess", "x[3]=0.5", "--guess", "x[4]=0.5", "--output-file", cli, "-q"],
+                   check=True)
+    theirs = json.loads(cli.read_text())
+    mine = ce150.linearize(plant, trim={"x[1]": 0.5, "x[5]": 0.0}, inputs=["u1", "u2"],
+                           outputs=["x[1]", "x[5]"], guess={"u1": 0.5, "x[3]": 0.5, "x[4]": 0.5},
+                           bode=tmp_path / "bode.svg")
+    assert mine.json == theirs
+    assert mine.A.shape == (len(mine.states), len(mine.states)) == (9, 9)
+    assert mine.B.shape == (9, 2) and mine.C.shape == (2, 9) and mine.D.shape == (2, 2)
+    assert np.array_equal(mine.A, np.array(theirs["A"])) and mine.A.dtype == np.float64
+    assert np.array_equal(mine.eigenvalues.real, [re for re, _ in theirs["eigenvalues"]])
+    assert mine.operating_point["kind"] == "trim"
+    assert (tmp_path / "bode.svg").read_text().lstrip().startswith("<svg")
+    with pytest.raises(ce150.OrchestratorError, match="no open input"):
+        ce150.linearize(plant, trim={"x[1]": 0.5, "x[5]": 0.0}, inputs=["nonsense"])
+    with pytest.raises(ce150.OrchestratorError, match="finite"):
+        ce150.linearize(plant, trim={"x[1]": float("nan")})
+
+
+def test_ziegler_nichols_equals_the_cli(orchestrator_bin, tmp_path):
+    plant = FMU_DIR / "CE150.fmu"
+    cli = tmp_path / "zn.json"
+    subprocess.run([orchestrator_bin, "tune", "--method", "ziegler-nichols", "--plant", plant,
+                    "--trim", "x[1]=0.5", "--trim", "x[5]=0", "--pairs", "u1:x[1],u2:x[5]",
+                    "--guess", "u1=0.5", "--guess", "x[3]=0.5", "--guess", "x[4]=0.5",
+                    "--output-file", cli, "-q"], check=True)
+    mine = ce150.ziegler_nichols(plant, pairs=[("u1", "x[1]"), ("u2", "x[5]")],
+                                 trim={"x[1]": 0.5, "x[5]": 0},
+                                 guess={"u1": 0.5, "x[3]": 0.5, "x[4]": 0.5})
+    assert mine == json.loads(cli.read_text())
+    # The PID's shipped defaults (docs/model.md): psi Ku 0.25383, phi Ku 1.39948.
+    ku = [c["ultimate"]["gain"] for c in mine["channels"]]
+    assert abs(ku[0] / 0.25383 - 1) < 1e-4 and abs(ku[1] / 1.39948 - 1) < 1e-4
+
+
+TUNE_SPEC = """
+controller = "fisc"
+preset = "paper"
+scenarios = ["step"]
+stop_time = 1.0
+[parameters."controller.W_h"]
+low = 0.5
+high = 3.0
+[objective]
+iae = 1.0
+[optimizer]
+max_evaluations = 3
+initial_step = 0.2
+"""
+
+
+def test_tune_equals_the_cli(orchestrator_bin, tmp_path):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(TUNE_SPEC)
+    table, preset = tmp_path / "tune.csv", tmp_path / "tuned.ssv"
+    subprocess.run([orchestrator_bin, "tune", spec, "--output-file", table, "--preset-file",
+                    preset, "--system-dir", FMU_DIR, "--jobs", "2", "-q"], check=True)
+    mine = ce150.tune(spec, jobs=1, system_dirs=[FMU_DIR])
+    assert mine.preset == preset.read_text()
+    import pandas as pd
+    theirs = pd.read_csv(table, float_precision="round_trip")
+    pd.testing.assert_frame_equal(mine.table, theirs, check_exact=True)
+    assert list(mine.best) == ["controller.W_h"] and mine.violated == []
+    row = theirs[theirs["controller.W_h"] == mine.best["controller.W_h"]]
+    assert len(row) >= 1 and row["objective"].iloc[0] == mine.objective
+    with pytest.raises(ce150.OrchestratorError):
+        ce150.tune(tmp_path / "missing.toml")
+
+
 # The CLI's commands that are not Python functions, and why.
 COMMAND_LINE_ONLY = {
     "simulate": "one FMU, as fmusim: FMPy does it in Python",
