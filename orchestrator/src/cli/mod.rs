@@ -6,13 +6,17 @@
 //! - `compare NAME`: the same experiment flown by several controllers, overlaid;
 //! - `report`: the whole study as one self-contained HTML page;
 //! - `info FMU`: what `fmpy info` shows;
-//! - `sweep SPEC.toml`: a parameter grid / Monte Carlo study of one scenario on every core.
+//! - `sweep SPEC.toml`: a parameter grid / Monte Carlo study of one scenario on every core;
+//! - `tune SPEC.toml`: robust tuning of a controller's parameters (the best as a preset);
+//!   `tune --method ziegler-nichols`: the classic gains from a plant FMU's linearization;
+//! - `linearize FMU|SYSTEM`: trim, linear model, eigenvalues, Bode figure, loop margins.
 //!
 //! `main.rs` parses and calls [`execute`]; every failure comes back as one [`CliError`] line.
 
 mod compare;
 mod info;
 mod info3;
+mod linearize;
 pub mod logger;
 mod model_exchange;
 mod progress;
@@ -23,6 +27,7 @@ mod scenario;
 mod simulate;
 mod sweep;
 mod system_run;
+mod tune;
 
 use std::path::PathBuf;
 
@@ -90,6 +95,12 @@ pub enum Command {
     },
     /// Run a parameter grid and/or Monte Carlo study of one scenario on every core.
     Sweep(sweep::SweepArgs),
+    /// Linearize an ME FMU or system at a trim or its start: A, B, C, D, eigenvalues, Bode
+    /// figure, loop margins.
+    Linearize(linearize::LinearizeArgs),
+    /// Tune a controller's parameters over scenarios and a Monte Carlo sample; write the best
+    /// as a preset.
+    Tune(tune::TuneArgs),
 }
 
 /// Options shared by every command that runs something.
@@ -264,7 +275,7 @@ impl SwitchingArg {
 /// Options of the study commands (`scenario`, `compare`).
 #[derive(clap::Args, Debug, Clone)]
 pub struct StudyArgs {
-    /// A controller preset shipped in the controller FMU's resources (paper, robust).
+    /// A controller preset shipped in the controller FMU's resources (paper, robust, tuned).
     #[arg(long, default_value = "paper")]
     pub preset: String,
     /// A folder to look for the controllers' systems (`ce150-NAME.ssp`) and FMUs in, before the
@@ -336,6 +347,8 @@ pub fn execute(cli: Cli) -> CliResult<Outcome> {
         Command::Report(args) => report_command::report(&args, quiet),
         Command::Info { fmu } => done(info::info(&fmu)),
         Command::Sweep(args) => done(sweep::sweep(&args, quiet)),
+        Command::Tune(args) => done(tune::tune(&args, quiet)),
+        Command::Linearize(args) => done(linearize::linearize_command(&args, quiet)),
     }
 }
 
