@@ -168,6 +168,6 @@ impl CoSimulationUnit for AnyInstance {
     /// says where it ended ([`StepEnd::Terminated`]).
     fn last_successful_time(&mut self) -> Option<f64> {
         self.as_fmi2()
-            .and_then(|instance| CoSimulationUnit::last_successful_time(instance))
+            .and_then(CoSimulationUnit::last_successful_time)
     }
 }
