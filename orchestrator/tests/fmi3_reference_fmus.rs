@@ -3,7 +3,8 @@
 //! element), under Model Exchange FMPy's (CVode, both at relative tolerance 1e-10; fmusim's
 //! FMI 3.0 ME fails on these FMUs, see ../shared/tools/README.md); Clocks (Scheduled Execution)
 //! is refused with a clear message; a system mixes FMI 2.0 and FMI 3.0 components in
-//! feedthrough order; `info` shows FMI 3.0 descriptions.
+//! feedthrough order; `info` shows FMI 3.0 descriptions; `linearize` takes an FMI 3.0 FMU's
+//! directional derivatives.
 //!
 //! The FMUs and tools are looked for beside the repository (`../shared/`); FMPy is the test
 //! venv's (`cargo xtask test` puts it on PATH, and a missing FMPy then fails). A test without
@@ -683,4 +684,39 @@ fn an_fmi3_model_description_error_is_refused_unless_the_check_is_off() {
         std::fs::read_to_string(&out).unwrap(),
         std::fs::read_to_string(&original).unwrap()
     );
+}
+
+/// `linearize` of the FMI 3.0 VanDerPol (it declares `providesDirectionalDerivatives`) takes
+/// its Jacobian from `fmi3GetDirectionalDerivative` and gives the FMI 2.0 VanDerPol's
+/// linearization at the start values: the same `A`, bit for bit, `[[0, 1], [-1, -3]]`.
+#[test]
+fn linearize_takes_an_fmi3_fmus_directional_derivatives() {
+    let test = "linearize_takes_an_fmi3_fmus_directional_derivatives";
+    if !present(test, &[fmu3("VanDerPol"), fmu2("VanDerPol")]) {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let linearize = |fmu: &Path, name: &str| {
+        let out = dir.path().join(format!("{name}.json"));
+        succeeded(
+            name,
+            &run(
+                Path::new(BINARY),
+                &["linearize", text(fmu), "--output-file", text(&out)],
+            ),
+        );
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        json
+    };
+    let fmi3 = linearize(&fmu3("VanDerPol"), "fmi3");
+    let fmi2 = linearize(&fmu2("VanDerPol"), "fmi2");
+    assert_eq!(fmi3["jacobian"], "directional derivatives", "{fmi3}");
+    assert_eq!(
+        fmi3["A"],
+        serde_json::json!([[0.0, 1.0], [-1.0, -3.0]]),
+        "{fmi3}"
+    );
+    assert_eq!(fmi3["A"], fmi2["A"]);
+    assert_eq!(fmi3["eigenvalues"], fmi2["eigenvalues"]);
 }

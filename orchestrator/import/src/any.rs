@@ -344,9 +344,9 @@ impl AnyInstance {
         }
     }
 
-    /// `fmi2GetDirectionalDerivative`. An FMI 3.0 instance answers that the call is not
-    /// supported through the scalar view (its view declares no directional derivatives, so a
-    /// Jacobian of it is taken by differences).
+    /// `fmi2GetDirectionalDerivative`, or for an FMI 3.0 instance
+    /// `fmi3GetDirectionalDerivative` through its scalar view (view value references, Float64
+    /// elements; see [`ScalarInstance::get_directional_derivative`]).
     pub fn get_directional_derivative(
         &mut self,
         unknowns: &[u32],
@@ -358,15 +358,9 @@ impl AnyInstance {
             AnyInstance::Fmi2(instance) => {
                 instance.get_directional_derivative(unknowns, knowns, dv_known, dv_unknown)
             }
-            AnyInstance::Fmi3(instance) => Err(FmiError {
-                instance_name: instance.name().to_owned(),
-                model_identifier: instance.model_identifier().to_owned(),
-                function: "fmi3GetDirectionalDerivative",
-                kind: crate::error::FmiErrorKind::Unsupported(
-                    "providesDirectionalDerivatives (through the scalar view)",
-                ),
-                logged_message: None,
-            }),
+            AnyInstance::Fmi3(instance) => {
+                instance.get_directional_derivative(unknowns, knowns, dv_known, dv_unknown)
+            }
         }
     }
 

@@ -8,7 +8,8 @@
 //!   output that *is* a continuous state (the Reference FMUs' and our plant's outputs) gets the
 //!   exact unit row, whatever its `dependencies` say.
 //! - [`JacobianAssembler`] fills the dense matrix (row-major, unknowns x knowns) from
-//!   `fmi2GetDirectionalDerivative` when the FMU provides it, else by finite differences
+//!   `fmi2GetDirectionalDerivative` (`fmi3GetDirectionalDerivative` for an FMI 3.0 instance
+//!   through its scalar view) when the FMU provides it, else by finite differences
 //!   (forward for a solver's Newton matrix, central for linearization) with steps from the
 //!   variables' nominals. Columns that share no row in the declared pattern are evaluated
 //!   together (Curtis-Powell-Reed grouping), so a sparse Jacobian costs one evaluation per group,
@@ -744,8 +745,9 @@ impl JacobianAssembler {
 }
 
 /// What the assembler calls on an instance: an FMI 2.0 [`Instance`], or an instance of either
-/// standard ([`AnyInstance`]; an FMI 3.0 one through its scalar view, which declares no
-/// directional derivatives, so its Jacobian is taken by differences).
+/// standard ([`AnyInstance`]; an FMI 3.0 one through its scalar view, whose layout declares
+/// directional derivatives where the FMU does and its Jacobian's variables are Float64, then
+/// `fmi3GetDirectionalDerivative`, else differences).
 pub trait JacobianUnit {
     fn name(&self) -> &str;
     fn model_identifier(&self) -> &str;

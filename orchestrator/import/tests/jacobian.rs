@@ -2,14 +2,18 @@
 //! VanDerPol provides `fmi2GetDirectionalDerivative`, so its directional derivatives, central
 //! and forward differences are checked against the analytic Jacobian; Dahlquist does not, so
 //! only the fallback applies; Feedthrough (Co-Simulation) has a direct input -> output path.
+//! The FMI 3.0 VanDerPol, through an [`AnyInstance`] (its scalar view), gets its directional
+//! derivatives from `fmi3GetDirectionalDerivative`.
 //! Skipped, saying why, where the Reference FMUs are absent.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
 
 use fmi_import::jacobian::{KnownKind, UnknownKind};
 use fmi_import::{
-    Fmu, Instance, InstantiateOptions, JacobianAssembler, JacobianLayout, JacobianMethod,
+    AnyFmu, AnyInstance, CallTrace, CallTraceStyle, Fmu, FmuOptions, Instance, InstantiateOptions,
+    JacobianAssembler, JacobianLayout, JacobianMethod,
 };
 
 fn reference_fmu(name: &str) -> Option<PathBuf> {
@@ -163,5 +167,88 @@ fn feedthrough_output_with_respect_to_input_under_co_simulation() {
     let mut input = [0.0];
     instance.get_real(&[7], &mut input).unwrap();
     assert_eq!(input, [0.75]);
+    instance.terminate().unwrap();
+}
+
+/// The FMI 3.0 VanDerPol through [`AnyInstance`]: its scalar view's layout declares
+/// directional derivatives (the FMU does, and every variable is a Float64), the assembler's
+/// directional evaluation calls `fmi3GetDirectionalDerivative` (seen in the call trace) and
+/// gives the analytic Jacobian, the differences agree and call nothing of the kind.
+#[test]
+fn fmi3_van_der_pol_directional_derivatives_come_from_fmi3_get_directional_derivative() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/fmus/Reference-FMUs-0.0.41/fmi3/VanDerPol.fmu");
+    if !path.is_file() {
+        eprintln!(
+            "skipped: {} is not there (the Reference FMUs of ../shared)",
+            path.display()
+        );
+        return;
+    }
+    let fmu = AnyFmu::open_with(&path, FmuOptions::default()).unwrap();
+    let md = fmu.model_description().clone();
+    let vr = |name: &str| md.variable_by_name(name).unwrap().value_reference;
+    let lines = Arc::new(Mutex::new(Vec::<String>::new()));
+    let sink = Arc::clone(&lines);
+    let options = InstantiateOptions {
+        call_trace: Some(CallTrace::new(CallTraceStyle::default(), move |_, line| {
+            sink.lock().unwrap().push(line.to_owned());
+        })),
+        ..InstantiateOptions::default()
+    };
+    let mut instance = AnyInstance::instantiate_model_exchange(&fmu, "m", options).unwrap();
+    let mu = 3.0;
+    instance.setup_experiment(None, 0.0, None).unwrap();
+    instance.set_real(&[vr("mu")], &[mu]).unwrap();
+    instance.enter_initialization_mode().unwrap();
+    instance.exit_initialization_mode().unwrap();
+    let info = instance.new_discrete_states().unwrap();
+    assert!(!info.new_discrete_states_needed);
+    instance.enter_continuous_time_mode().unwrap();
+    let (x0, x1) = (1.3, -0.7);
+    instance.set_time(0.5).unwrap();
+    instance.set_continuous_states(&[x0, x1]).unwrap();
+    let layout = JacobianLayout::model_exchange(&md, &[vr("x0"), vr("x1")], &[]).unwrap();
+    assert!(layout.provides_directional_derivative);
+    assert_eq!(layout.states, 2);
+    assert_eq!(
+        layout.pattern,
+        [false, true, true, true, true, false, false, true]
+    );
+    let analytic = [
+        0.0,
+        1.0,
+        -2.0 * mu * x0 * x1 - 1.0,
+        mu * (1.0 - x0 * x0),
+        1.0,
+        0.0,
+        0.0,
+        1.0,
+    ];
+    let called = |lines: &Mutex<Vec<String>>| {
+        lines
+            .lock()
+            .unwrap()
+            .iter()
+            .filter(|line| line.contains("fmi3GetDirectionalDerivative"))
+            .count()
+    };
+    let mut jacobian = [f64::NAN; 8];
+    for (method, tolerance, calls) in [
+        (JacobianMethod::DirectionalDerivatives, 1e-12, 2),
+        (JacobianMethod::CentralDifference, 1e-8, 0),
+        (JacobianMethod::ForwardDifference, 1e-6, 0),
+    ] {
+        let before = called(&lines);
+        let mut assembler = JacobianAssembler::new(layout.clone(), method);
+        assert_eq!(assembler.group_count(), 2);
+        assembler.evaluate(&mut instance, &mut jacobian).unwrap();
+        assert_close(&format!("{method:?}"), &jacobian, &analytic, tolerance);
+        // One call per column group, and only by the directional method.
+        assert_eq!(called(&lines) - before, calls, "{method:?}");
+        let mut states = [0.0; 2];
+        instance.get_continuous_states(&mut states).unwrap();
+        assert_eq!(states, [x0, x1], "{method:?}");
+    }
     instance.terminate().unwrap();
 }

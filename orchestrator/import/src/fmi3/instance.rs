@@ -558,6 +558,60 @@ impl Instance3 {
         self.simple_call("fmi3Reset", function)
     }
 
+    /// `fmi3GetDirectionalDerivative`: `sensitivity = J seed` for the Jacobian of the Float64
+    /// variables `unknowns` with respect to the Float64 variables `knowns`, every element of an
+    /// array (`seed` has one value per element of the knowns, row-major, `sensitivity` one per
+    /// element of the unknowns). Refused, naming the capability, when the model description
+    /// does not declare `providesDirectionalDerivatives` (nothing is called). No allocation.
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> Result<(), FmiError> {
+        const F: &str = "fmi3GetDirectionalDerivative";
+        self.check_values(F, Base3::Float64, knowns, seed.len())?;
+        self.check_values(F, Base3::Float64, unknowns, sensitivity.len())?;
+        let Some(function) = self.library.functions.fmi3GetDirectionalDerivative else {
+            return Err(self.error(
+                F,
+                FmiErrorKind::Unsupported("providesDirectionalDerivatives"),
+                None,
+            ));
+        };
+        let mark = self.begin(F)?;
+        // SAFETY: each slice has the length passed with it, which the model description's
+        // element counts agree with (checked above), and outlives the call; the function is
+        // this instance's library's fmi3GetDirectionalDerivative.
+        let status = unsafe {
+            function(
+                self.c(),
+                unknowns.as_ptr(),
+                unknowns.len(),
+                knowns.as_ptr(),
+                knowns.len(),
+                seed.as_ptr(),
+                seed.len(),
+                sensitivity.as_mut_ptr(),
+                sensitivity.len(),
+            )
+        };
+        if let Some(trace) = &self.trace {
+            let mut line = trace.line(F, Some(self.c()));
+            line.value_references("unknowns", unknowns)
+                .integer("nUnknowns", unknowns.len())
+                .value_references("knowns", knowns)
+                .integer("nKnowns", knowns.len())
+                .reals("seed", seed)
+                .integer("nSeed", seed.len())
+                .reals("sensitivity", sensitivity)
+                .integer("nSensitivity", sensitivity.len());
+            trace.emit(&self.name, line.status(as_fmi2(status)));
+        }
+        self.finish(F, status, mark)
+    }
+
     typed_access! {
         get_float32, set_float32, f32, Base3::Float32, fmi3GetFloat32, fmi3SetFloat32, reals32;
         get_float64, set_float64, f64, Base3::Float64, fmi3GetFloat64, fmi3SetFloat64, reals;

@@ -178,6 +178,18 @@ pub struct ScalarInstance {
     scratch: Scratch,
     /// A `terminateSimulation` of a step that completed: the next step ends the run there.
     pending_termination: Option<f64>,
+    /// The buffers of `get_directional_derivative` (kept between calls).
+    directional: Directional,
+}
+
+/// A directional derivative's FMI 3.0 arguments: the variables of the knowns and unknowns,
+/// each once, and the seed and sensitivity of all their elements.
+#[derive(Default)]
+struct Directional {
+    known_vrs: Vec<u32>,
+    seed: Vec<f64>,
+    unknown_vrs: Vec<u32>,
+    sensitivity: Vec<f64>,
 }
 
 impl std::fmt::Debug for ScalarInstance {
@@ -241,6 +253,7 @@ impl ScalarInstance {
             initial_shadows: fmu.shared_initial_shadows(),
             scratch: Scratch::default(),
             pending_termination: None,
+            directional: Directional::default(),
         }
     }
 
@@ -519,6 +532,89 @@ impl ScalarInstance {
         #[allow(clippy::cast_possible_truncation)]
         self.set_type::<f32>(vrs, |i| Ok(values[i] as f32), F)?;
         self.set_type::<f64>(vrs, |i| Ok(values[i]), F)
+    }
+
+    /// `fmi3GetDirectionalDerivative` in FMI 2.0's shape: `sensitivity[i]` is the derivative
+    /// of element `unknowns[i]` in the direction `seed` over the elements `knowns` (view value
+    /// references, Float64 only). Each variable is passed whole, once: the seed of an array's
+    /// other elements is zero, and of the sensitivity only the elements asked for are kept.
+    /// No allocation after the first call of each shape.
+    pub fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        sensitivity: &mut [f64],
+    ) -> Result<(), FmiError> {
+        const F: &str = "fmi3GetDirectionalDerivative";
+        const FLOAT64: [Base3; 1] = [Base3::Float64];
+        self.check_all(F, knowns, seed.len(), &FLOAT64)?;
+        self.check_all(F, unknowns, sensitivity.len(), &FLOAT64)?;
+        let mut directional = std::mem::take(&mut self.directional);
+        // The knowns' variables, each once, with the seed at their elements.
+        directional.known_vrs.clear();
+        directional.seed.clear();
+        let stamp = self.stamp;
+        for (&vr, &value) in knowns.iter().zip(seed) {
+            let Some(element) = self.view.element(vr) else {
+                continue;
+            };
+            let Some(variable) = self.view.variables().get(element.variable) else {
+                continue;
+            };
+            if self.stamps[element.variable] != stamp {
+                self.stamps[element.variable] = stamp;
+                self.positions[element.variable] = directional.seed.len();
+                directional.known_vrs.push(variable.value_reference);
+                let end = directional.seed.len() + variable.len;
+                directional.seed.resize(end, 0.0);
+            }
+            if let Some(slot) = directional
+                .seed
+                .get_mut(self.positions[element.variable] + element.offset)
+            {
+                *slot += value;
+            }
+        }
+        // The unknowns' variables, each once (positions now of the sensitivity).
+        self.stamp += 1;
+        let stamp = self.stamp;
+        directional.unknown_vrs.clear();
+        directional.sensitivity.clear();
+        for &vr in unknowns {
+            let Some(element) = self.view.element(vr) else {
+                continue;
+            };
+            let Some(variable) = self.view.variables().get(element.variable) else {
+                continue;
+            };
+            if self.stamps[element.variable] != stamp {
+                self.stamps[element.variable] = stamp;
+                self.positions[element.variable] = directional.sensitivity.len();
+                directional.unknown_vrs.push(variable.value_reference);
+                let end = directional.sensitivity.len() + variable.len;
+                directional.sensitivity.resize(end, 0.0);
+            }
+        }
+        let outcome = self.instance.get_directional_derivative(
+            &directional.unknown_vrs,
+            &directional.known_vrs,
+            &directional.seed,
+            &mut directional.sensitivity,
+        );
+        if outcome.is_ok() {
+            for (&vr, value) in unknowns.iter().zip(sensitivity.iter_mut()) {
+                if let Some(element) = self.view.element(vr)
+                    && let Some(&found) = directional
+                        .sensitivity
+                        .get(self.positions[element.variable] + element.offset)
+                {
+                    *value = found;
+                }
+            }
+        }
+        self.directional = directional;
+        outcome
     }
 
     /// The Integer elements (Int8 ... UInt64, Enumeration) of `vrs`; a value outside the

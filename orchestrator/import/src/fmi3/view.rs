@@ -71,6 +71,18 @@ pub struct ScalarView {
     event_indicator_count: usize,
 }
 
+/// No Float32 can be a row or column of a Jacobian (a continuous variable: a state or
+/// derivative; an input or output): the view's directional derivatives
+/// ([`super::ScalarInstance::get_directional_derivative`]) pass Float64 only,
+/// so an FMU with such a Float32 gets its Jacobian by differences.
+fn float64_jacobian(md: &fmi3::ModelDescription) -> bool {
+    !md.model_variables.iter().any(|variable| {
+        variable.base_type() == Base3::Float32
+            && (matches!(variable.causality, Causality3::Input | Causality3::Output)
+                || variable.effective_variability() == fmi3::Variability::Continuous)
+    })
+}
+
 impl ScalarView {
     /// Builds the view; an error (a message) when an array's sizes cannot be taken (see
     /// [`fmi3::ModelDescription::dimension_sizes`]) or the FMU has more than [`MAX_ELEMENTS`].
@@ -85,6 +97,7 @@ impl ScalarView {
             .iter()
             .map(|definition| (definition.name.as_str(), definition))
             .collect();
+        let directional = |declared: bool| declared && float64_jacobian(md);
         let mut view = ModelDescription {
             fmi_version: md.fmi_version.clone(),
             model_name: md.model_name.clone(),
@@ -111,9 +124,9 @@ impl ScalarView {
                 can_not_use_memory_management_functions: false,
                 can_get_and_set_fmu_state: cs.interface.can_get_and_set_fmu_state,
                 can_serialize_fmu_state: cs.interface.can_serialize_fmu_state,
-                // The view has no directional derivatives (FMI 3.0's take the FMU's value
-                // references and whole arrays): a Jacobian of the view is taken by differences.
-                provides_directional_derivative: false,
+                provides_directional_derivative: directional(
+                    cs.interface.provides_directional_derivatives,
+                ),
                 source_files: Vec::new(),
             }),
             has_model_exchange: md.model_exchange.is_some(),
@@ -127,7 +140,9 @@ impl ScalarView {
                 can_not_use_memory_management_functions: false,
                 can_get_and_set_fmu_state: me.interface.can_get_and_set_fmu_state,
                 can_serialize_fmu_state: me.interface.can_serialize_fmu_state,
-                provides_directional_derivative: false,
+                provides_directional_derivative: directional(
+                    me.interface.provides_directional_derivatives,
+                ),
             }),
             unit_definitions: md
                 .unit_definitions
