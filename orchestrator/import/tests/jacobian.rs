@@ -57,6 +57,20 @@ fn assert_close(what: &str, got: &[f64], want: &[f64], relative: f64) {
     }
 }
 
+/// VanDerPol's Jacobian: rows der(x0), der(x1), the outputs x0, x1; columns x0, x1.
+fn van_der_pol_jacobian(mu: f64, x0: f64, x1: f64) -> [f64; 8] {
+    [
+        0.0,
+        1.0,
+        -2.0 * mu * x0 * x1 - 1.0,
+        mu * (1.0 - x0 * x0),
+        1.0,
+        0.0,
+        0.0,
+        1.0,
+    ]
+}
+
 #[test]
 fn van_der_pol_directional_derivatives_and_differences_match_the_analytic_jacobian() {
     let Some(path) = reference_fmu("VanDerPol") else {
@@ -86,16 +100,7 @@ fn van_der_pol_directional_derivatives_and_differences_match_the_analytic_jacobi
         layout.pattern,
         [false, true, true, true, true, false, false, true]
     );
-    let analytic = [
-        0.0,
-        1.0,
-        -2.0 * mu * x0 * x1 - 1.0,
-        mu * (1.0 - x0 * x0),
-        1.0,
-        0.0,
-        0.0,
-        1.0,
-    ];
+    let analytic = van_der_pol_jacobian(mu, x0, x1);
     let mut jacobian = [f64::NAN; 8];
     for (method, tolerance) in [
         (JacobianMethod::DirectionalDerivatives, 1e-12),
@@ -215,16 +220,7 @@ fn fmi3_van_der_pol_directional_derivatives_come_from_fmi3_get_directional_deriv
         layout.pattern,
         [false, true, true, true, true, false, false, true]
     );
-    let analytic = [
-        0.0,
-        1.0,
-        -2.0 * mu * x0 * x1 - 1.0,
-        mu * (1.0 - x0 * x0),
-        1.0,
-        0.0,
-        0.0,
-        1.0,
-    ];
+    let analytic = van_der_pol_jacobian(mu, x0, x1);
     let called = |lines: &Mutex<Vec<String>>| {
         lines
             .lock()

@@ -190,6 +190,8 @@ struct Directional {
     seed: Vec<f64>,
     unknown_vrs: Vec<u32>,
     sensitivity: Vec<f64>,
+    /// Per unknown element asked for, its index in `sensitivity`.
+    unknown_at: Vec<usize>,
 }
 
 impl std::fmt::Debug for ScalarInstance {
@@ -551,70 +553,65 @@ impl ScalarInstance {
         self.check_all(F, knowns, seed.len(), &FLOAT64)?;
         self.check_all(F, unknowns, sensitivity.len(), &FLOAT64)?;
         let mut directional = std::mem::take(&mut self.directional);
+        let d = &mut directional;
         // The knowns' variables, each once, with the seed at their elements.
-        directional.known_vrs.clear();
-        directional.seed.clear();
+        d.known_vrs.clear();
+        d.seed.clear();
         let stamp = self.stamp;
         for (&vr, &value) in knowns.iter().zip(seed) {
-            let Some(element) = self.view.element(vr) else {
-                continue;
-            };
-            let Some(variable) = self.view.variables().get(element.variable) else {
-                continue;
-            };
-            if self.stamps[element.variable] != stamp {
-                self.stamps[element.variable] = stamp;
-                self.positions[element.variable] = directional.seed.len();
-                directional.known_vrs.push(variable.value_reference);
-                let end = directional.seed.len() + variable.len;
-                directional.seed.resize(end, 0.0);
-            }
-            if let Some(slot) = directional
-                .seed
-                .get_mut(self.positions[element.variable] + element.offset)
+            if let Some(index) = self.place(vr, stamp, &mut d.known_vrs, &mut d.seed)
+                && let Some(slot) = d.seed.get_mut(index)
             {
                 *slot += value;
             }
         }
-        // The unknowns' variables, each once (positions now of the sensitivity).
+        // The unknowns' variables, each once, and where each element asked for lands.
         self.stamp += 1;
         let stamp = self.stamp;
-        directional.unknown_vrs.clear();
-        directional.sensitivity.clear();
+        d.unknown_vrs.clear();
+        d.sensitivity.clear();
+        d.unknown_at.clear();
         for &vr in unknowns {
-            let Some(element) = self.view.element(vr) else {
-                continue;
-            };
-            let Some(variable) = self.view.variables().get(element.variable) else {
-                continue;
-            };
-            if self.stamps[element.variable] != stamp {
-                self.stamps[element.variable] = stamp;
-                self.positions[element.variable] = directional.sensitivity.len();
-                directional.unknown_vrs.push(variable.value_reference);
-                let end = directional.sensitivity.len() + variable.len;
-                directional.sensitivity.resize(end, 0.0);
-            }
+            let index = self.place(vr, stamp, &mut d.unknown_vrs, &mut d.sensitivity);
+            d.unknown_at.push(index.unwrap_or(usize::MAX));
         }
         let outcome = self.instance.get_directional_derivative(
-            &directional.unknown_vrs,
-            &directional.known_vrs,
-            &directional.seed,
-            &mut directional.sensitivity,
+            &d.unknown_vrs,
+            &d.known_vrs,
+            &d.seed,
+            &mut d.sensitivity,
         );
         if outcome.is_ok() {
-            for (&vr, value) in unknowns.iter().zip(sensitivity.iter_mut()) {
-                if let Some(element) = self.view.element(vr)
-                    && let Some(&found) = directional
-                        .sensitivity
-                        .get(self.positions[element.variable] + element.offset)
-                {
+            for (value, &index) in sensitivity.iter_mut().zip(&d.unknown_at) {
+                if let Some(&found) = d.sensitivity.get(index) {
                     *value = found;
                 }
             }
         }
         self.directional = directional;
         outcome
+    }
+
+    /// Puts the variable of view element `vr` into `vrs` (its FMI 3.0 value reference) and
+    /// `values` (zeros for its elements), once per `stamp`; the index of the element in
+    /// `values`.
+    fn place(
+        &mut self,
+        vr: u32,
+        stamp: u64,
+        vrs: &mut Vec<u32>,
+        values: &mut Vec<f64>,
+    ) -> Option<usize> {
+        let element = self.view.element(vr)?;
+        let variable = self.view.variables().get(element.variable)?;
+        let (value_reference, len) = (variable.value_reference, variable.len);
+        if self.stamps[element.variable] != stamp {
+            self.stamps[element.variable] = stamp;
+            self.positions[element.variable] = values.len();
+            vrs.push(value_reference);
+            values.resize(values.len() + len, 0.0);
+        }
+        Some(self.positions[element.variable] + element.offset)
     }
 
     /// The Integer elements (Int8 ... UInt64, Enumeration) of `vrs`; a value outside the
