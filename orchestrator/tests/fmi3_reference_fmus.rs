@@ -198,8 +198,9 @@ fn fmusim(test: &str) -> Option<PathBuf> {
     present(test, std::slice::from_ref(&path)).then_some(path)
 }
 
-/// Every FMI 3.0 Reference FMU but Clocks runs by default as Co-Simulation and gives fmusim's
-/// rows to 1e-9 (arrays element by element, the Stair ending at t = 9 with fmusim's row there).
+/// Every FMI 3.0 Reference FMU but Clocks runs by default as Co-Simulation (the BouncingBall
+/// with its one model-description warning) and gives fmusim's rows to 1e-9 (arrays element by
+/// element, the Stair ending at t = 9 with fmusim's row there).
 #[test]
 fn every_reference_fmu_runs_under_co_simulation_as_in_fmusim() {
     let test = "every_reference_fmu_runs_under_co_simulation_as_in_fmusim";
@@ -241,6 +242,17 @@ fn every_reference_fmu_runs_under_co_simulation_as_in_fmusim() {
                     text(&theirs),
                 ],
             ),
+        );
+        // The model-description warnings start the run with one line (the BouncingBall's
+        // derivative depends on its parameter g), as for FMI 2.0.
+        let warnings = stderr
+            .lines()
+            .filter(|line| line.contains("model-description warning"))
+            .count();
+        assert_eq!(
+            warnings,
+            usize::from(name == "BouncingBall"),
+            "{name}: {stderr}"
         );
         let (ours, theirs) = (Table::read(&ours), Table::read(&theirs));
         let float32 = ["Float32_continuous_output", "Float32_discrete_output"];
