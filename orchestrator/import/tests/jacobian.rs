@@ -248,3 +248,47 @@ fn fmi3_van_der_pol_directional_derivatives_come_from_fmi3_get_directional_deriv
     }
     instance.terminate().unwrap();
 }
+
+/// The scalar view declares directional derivatives only where every variable a Jacobian can
+/// name is a Float64 (its `fmi3GetDirectionalDerivative` passes Float64 only): the FMI 3.0
+/// VanDerPol's description declares them for both interfaces, the same description with its
+/// state `x0` a Float32 for neither (its Jacobian is then taken by differences).
+#[test]
+fn fmi3_view_declares_directional_derivatives_for_float64_jacobians_only() {
+    use std::io::Read;
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/fmus/Reference-FMUs-0.0.41/fmi3/VanDerPol.fmu");
+    if !path.is_file() {
+        eprintln!(
+            "skipped: {} is not there (the Reference FMUs of ../shared)",
+            path.display()
+        );
+        return;
+    }
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
+    let mut xml = String::new();
+    archive
+        .by_name("modelDescription.xml")
+        .unwrap()
+        .read_to_string(&mut xml)
+        .unwrap();
+    let declared = |xml: &str| {
+        let md = model_description::fmi3::ModelDescription::from_xml(xml).unwrap();
+        let view = fmi_import::fmi3::ScalarView::new(&md).unwrap();
+        let md = view.model_description();
+        (
+            md.model_exchange
+                .as_ref()
+                .unwrap()
+                .provides_directional_derivative,
+            md.co_simulation
+                .as_ref()
+                .unwrap()
+                .provides_directional_derivative,
+        )
+    };
+    assert_eq!(declared(&xml), (true, true));
+    let float32 = xml.replace(r#"<Float64 name="x0""#, r#"<Float32 name="x0""#);
+    assert_ne!(float32, xml);
+    assert_eq!(declared(&float32), (false, false));
+}
