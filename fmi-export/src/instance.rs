@@ -267,6 +267,9 @@ pub struct Instance<M: Model> {
     states: Vec<(RealGetter<M>, RealSetter<M>)>,
     /// Model Exchange: room for the derivatives, for `fmi2GetReal` of a `der(...)` variable.
     derivatives: Vec<f64>,
+    /// FMI 3.0: the value reference of the independent variable `time` (FMI 3.0 requires one;
+    /// our FMI 2.0 FMUs declare none), read like a Real through the cold path of `get_real`.
+    time_value_reference: Option<u32>,
 }
 
 impl<M: Model> Instance<M> {
@@ -358,7 +361,14 @@ impl<M: Model> Instance<M> {
             interface,
             model_exchange: interface.model_exchange,
             states,
+            time_value_reference: None,
         }
+    }
+
+    /// Makes `vr` the value reference of the independent variable `time` (the FMI 3.0 front;
+    /// the front places it after every Real and `der(...)` value reference).
+    pub fn set_time_value_reference(&mut self, vr: u32) {
+        self.time_value_reference = Some(vr);
     }
 
     /// Instantiated as Model Exchange.
@@ -548,9 +558,12 @@ impl<M: Model> Instance<M> {
                     vrs.iter().filter_map(|&vr| index.real(vr).map(|r| r.get)),
                 );
             } else {
-                // `der(...)` variables (Model Exchange) or unknown value references.
+                // `der(...)` variables (Model Exchange), `time` (FMI 3.0) or unknown value
+                // references.
                 for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-                    if self.index.real(vr).is_none() {
+                    if self.time_value_reference == Some(vr) {
+                        *slot = self.time;
+                    } else if self.index.real(vr).is_none() {
                         *slot = self.derivative_variable(vr)?;
                     }
                 }

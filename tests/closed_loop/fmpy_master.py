@@ -1,4 +1,5 @@
-"""A co-simulation master for the CE150 + FISC loop, written with FMPy's ``FMU2Slave`` API.
+"""A co-simulation master for the CE150 + FISC loop, written with FMPy's ``FMU2Slave`` API (and
+``FMU3Slave`` for FMI 3.0 FMUs, behind the same calls: ``_Fmi3Slave``).
 
 It is an independent second master next to the Rust orchestrator: same two FMUs, same exchange
 order, addressed by name only (value references are read from each FMU's modelDescription).
@@ -32,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
 
 from . import numpy_reference as ref
 
@@ -72,6 +74,56 @@ class MasterRun:
         raise KeyError(name)
 
 
+class _Fmi3Slave:
+    """An FMI 3.0 Co-Simulation instance behind the FMI 2.0 calls this master makes: FMI 3.0
+    sets up the experiment in ``fmi3EnterInitializationMode``, calls Reals Float64 and reads
+    Enumerations as Int64; ``fmi3DoStep``'s out-flags must be false (our FMUs neither return
+    early nor ask for event handling or the end)."""
+
+    def __init__(self, slave: FMU3Slave):
+        self.slave = slave
+        self.start_time, self.stop_time = 0.0, None
+
+    def instantiate(self):
+        self.slave.instantiate()
+
+    def setupExperiment(self, startTime=0.0, stopTime=None):
+        self.start_time, self.stop_time = startTime, stopTime
+
+    def enterInitializationMode(self):
+        self.slave.enterInitializationMode(startTime=self.start_time, stopTime=self.stop_time)
+
+    def exitInitializationMode(self):
+        self.slave.exitInitializationMode()
+
+    def getReal(self, vr):
+        return self.slave.getFloat64(vr)
+
+    def setReal(self, vr, values):
+        self.slave.setFloat64(vr, values)
+
+    def setBoolean(self, vr, values):
+        self.slave.setBoolean(vr, values)
+
+    def setEnumeration(self, vr, values):
+        self.slave.setInt64(vr, values)
+
+    def setInteger(self, vr, values):
+        self.slave.setInt32(vr, values)
+
+    def doStep(self, t, h):
+        event, terminate, early, last = self.slave.doStep(t, h)
+        if event or terminate or early or last != t + h:
+            raise RuntimeError(f"fmi3DoStep({t}, {h}): event {event}, terminate {terminate}, "
+                               f"early return {early}, last successful time {last}")
+
+    def terminate(self):
+        self.slave.terminate()
+
+    def freeInstance(self):
+        self.slave.freeInstance()
+
+
 class _Instance:
     """An extracted and instantiated FMU plus its name -> value reference table."""
 
@@ -81,12 +133,16 @@ class _Instance:
             raise ValueError(f"{path} is not a Co-Simulation FMU")
         self.unzipdir = extract(path)
         self.by_name = {v.name: v for v in self.md.modelVariables}
-        self.slave = FMU2Slave(
+        arguments = dict(
             guid=self.md.guid,
             unzipDirectory=self.unzipdir,
             modelIdentifier=self.md.coSimulation.modelIdentifier,
             instanceName=instance_name,
         )
+        if self.md.fmiVersion.startswith("3"):
+            self.slave = _Fmi3Slave(FMU3Slave(**arguments))
+        else:
+            self.slave = FMU2Slave(**arguments)
         self.slave.instantiate()
 
     def vrs(self, names) -> list[int]:
@@ -102,13 +158,15 @@ class _Instance:
             if v is None:
                 raise KeyError(f"{self.md.modelName} has no variable {name!r}")
             vr = [v.valueReference]
-            if v.type == "Real":
+            if v.type in ("Real", "Float64"):
                 self.slave.setReal(vr, [float(value)])
             elif v.type == "Boolean":
                 self.slave.setBoolean(vr, [bool(value)])
+            elif v.type == "Enumeration" and isinstance(self.slave, _Fmi3Slave):
+                self.slave.setEnumeration(vr, [self.enumeration_value(v, value)])
             elif v.type == "Enumeration":
                 self.slave.setInteger(vr, [self.enumeration_value(v, value)])
-            elif v.type == "Integer":
+            elif v.type in ("Integer", "Int32"):
                 self.slave.setInteger(vr, [int(value)])
             else:
                 raise TypeError(f"{name}: unsupported type {v.type}")

@@ -32,6 +32,9 @@ struct FmuSpec {
     resources_dir: Option<&'static str>,
     model_description: fn() -> Result<String, String>,
     documentation: fn() -> String,
+    /// The FMI 3.0 FMU's, from the same declaration.
+    model_description3: fn() -> Result<String, String>,
+    documentation3: fn() -> String,
 }
 
 fn xml_of<M: Model>() -> Result<String, String> {
@@ -48,6 +51,21 @@ fn xml_of<M: Model>() -> Result<String, String> {
     Ok(md.to_xml())
 }
 
+/// The FMI 3.0 model description, refused on any problem of the FMI 3.0 check.
+fn xml3_of<M: Model>() -> Result<String, String> {
+    let md = fmi_export::fmi3::describe::model_description::<M>()?;
+    let problems = md.check();
+    if !problems.is_empty() {
+        let list: Vec<String> = problems.iter().map(|p| p.to_string()).collect();
+        return Err(format!(
+            "the generated FMI 3.0 model description of {} fails its own checks:\n  {}",
+            M::declaration().model_identifier,
+            list.join("\n  ")
+        ));
+    }
+    Ok(md.to_xml())
+}
+
 const FMUS: [FmuSpec; 3] = [
     FmuSpec {
         identifier: "CE150",
@@ -56,6 +74,8 @@ const FMUS: [FmuSpec; 3] = [
         resources_dir: None,
         model_description: xml_of::<Ce150Fmu>,
         documentation: fmi_export::fmi2::describe::documentation_html::<Ce150Fmu>,
+        model_description3: xml3_of::<Ce150Fmu>,
+        documentation3: fmi_export::fmi3::describe::documentation_html::<Ce150Fmu>,
     },
     FmuSpec {
         identifier: "FISC",
@@ -64,6 +84,8 @@ const FMUS: [FmuSpec; 3] = [
         resources_dir: Some("fmu-controller/resources"),
         model_description: xml_of::<FiscFmu>,
         documentation: fmi_export::fmi2::describe::documentation_html::<FiscFmu>,
+        model_description3: xml3_of::<FiscFmu>,
+        documentation3: fmi_export::fmi3::describe::documentation_html::<FiscFmu>,
     },
     FmuSpec {
         identifier: "PID",
@@ -72,6 +94,8 @@ const FMUS: [FmuSpec; 3] = [
         resources_dir: Some("fmu-pid/resources"),
         model_description: xml_of::<PidFmu>,
         documentation: fmi_export::fmi2::describe::documentation_html::<PidFmu>,
+        model_description3: xml3_of::<PidFmu>,
+        documentation3: fmi_export::fmi3::describe::documentation_html::<PidFmu>,
     },
 ];
 
@@ -84,6 +108,20 @@ fn platform() -> Result<(&'static str, &'static str), String> {
         ("windows", "x86") => Ok(("win32", "dll")),
         ("macos", _) => Ok(("darwin64", "dylib")),
         (os, arch) => Err(format!("no FMI 2.0 platform folder for {os}/{arch}")),
+    }
+}
+
+/// The FMI 3.0 platform tuple (`<arch>-<os>`, FMI 3.0 section 2.5.1.1) of the target.
+fn platform3() -> Result<&'static str, String> {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => Ok("x86_64-linux"),
+        ("linux", "x86") => Ok("x86-linux"),
+        ("linux", "aarch64") => Ok("aarch64-linux"),
+        ("windows", "x86_64") => Ok("x86_64-windows"),
+        ("windows", "x86") => Ok("x86-windows"),
+        ("macos", "x86_64") => Ok("x86_64-darwin"),
+        ("macos", "aarch64") => Ok("aarch64-darwin"),
+        (os, arch) => Err(format!("no FMI 3.0 platform tuple for {os}/{arch}")),
     }
 }
 
@@ -152,6 +190,47 @@ pub fn fmus() -> Result<Vec<PathBuf>, String> {
         written.push(path);
     }
     written.extend(write_ssps(&root, &out_dir)?);
+    written.extend(fmus3(&root, &out_dir.join("fmi3"), ext)?);
+    Ok(written)
+}
+
+/// `target/fmu/fmi3/`: the FMI 3.0 FMUs (the same libraries, which export both standards, under
+/// `binaries/<arch>-<os>/`, with the FMI 3.0 modelDescription.xml and documentation) and the
+/// study systems over them (the same `.ssd`s: the FMI 3.0 FMUs keep the FMI 2.0 names).
+fn fmus3(root: &Path, out_dir: &Path, ext: &str) -> Result<Vec<PathBuf>, String> {
+    let platform = platform3()?;
+    fs::create_dir_all(out_dir).map_err(|e| format!("creating {}: {e}", out_dir.display()))?;
+    let mut written = Vec::new();
+    for spec in &FMUS {
+        let library = root
+            .join("target")
+            .join("dist")
+            .join(library_file_name(spec.library, ext));
+        let binary =
+            fs::read(&library).map_err(|e| format!("reading {}: {e}", library.display()))?;
+        let mut entries: Vec<(String, Vec<u8>)> = vec![
+            (
+                "modelDescription.xml".to_string(),
+                (spec.model_description3)()?.into_bytes(),
+            ),
+            (
+                format!("binaries/{platform}/{}.{ext}", spec.identifier),
+                binary,
+            ),
+            (
+                "documentation/index.html".to_string(),
+                (spec.documentation3)().into_bytes(),
+            ),
+        ];
+        if let Some(dir) = spec.resources_dir {
+            entries.extend(resource_entries(&root.join(dir))?);
+        }
+        let path = out_dir.join(format!("{}.fmu", spec.identifier));
+        write_zip(&path, &entries)?;
+        println!("xtask: wrote {}", path.display());
+        written.push(path);
+    }
+    written.extend(write_ssps(root, out_dir)?);
     Ok(written)
 }
 
