@@ -14,6 +14,7 @@
 pub mod allocations;
 pub mod batches;
 pub mod deserializer;
+pub mod fmi3;
 pub mod model_exchange;
 pub mod sequences;
 

@@ -183,3 +183,13 @@ fn model_exchange_refuses_the_sign_law() {
     cs.enter_initialization_mode().unwrap();
     cs.exit_initialization_mode().unwrap();
 }
+
+/// The FMI 3.0 functions of the same library (fmu_conformance::fmi3): instantiation, misuse,
+/// FMU state, dependencies and, where declared, Model Exchange.
+#[test]
+fn the_fmi3_c_abi_conforms() {
+    let md = fmi_export::fmi3::describe::model_description::<FiscFmu>().unwrap();
+    let subject = fmu_conformance::fmi3::Fmi3Subject::from_cargo_build("fisc_fmu", md).unwrap();
+    let guid = fmi_export::fmi2::describe::guid::<FiscFmu>();
+    fmu_conformance::fmi3::check_all(&subject, &SPEC, &guid).unwrap();
+}

@@ -87,3 +87,13 @@ fn forged_states_with_refused_parameters_are_refused() {
 fn a_forged_state_with_a_non_finite_internal_value_is_refused() {
     fmu_conformance::check_forged_internal_state(&subject(), &SPEC).unwrap();
 }
+
+/// The FMI 3.0 functions of the same library (fmu_conformance::fmi3): instantiation, misuse,
+/// FMU state, dependencies and, where declared, Model Exchange.
+#[test]
+fn the_fmi3_c_abi_conforms() {
+    let md = fmi_export::fmi3::describe::model_description::<PidFmu>().unwrap();
+    let subject = fmu_conformance::fmi3::Fmi3Subject::from_cargo_build("pid_fmu", md).unwrap();
+    let guid = fmi_export::fmi2::describe::guid::<PidFmu>();
+    fmu_conformance::fmi3::check_all(&subject, &SPEC, &guid).unwrap();
+}
