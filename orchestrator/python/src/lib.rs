@@ -1,20 +1,21 @@
 //! The orchestrator from Python: one function per command of the command line that a Python
-//! user calls (`run`, `scenario`, `compare`, `report`, `sweep`), each calling the same study
+//! user calls (`run`, `scenario`, `compare`, `report`, `sweep`, `linearize`, `tune`), each
+//! calling the same study
 //! function the command calls, and the study's search path. The thin Python package
 //! `ce150_orchestrator` wraps these into NumPy arrays and pandas DataFrames, with the
 //! docstrings and type hints.
 //!
 //! Results cross as raw little-endian f64 bytes per column (read back with `numpy.frombuffer`,
-//! bit for bit) and the sweep table as the CSV bytes the command writes (the same writer), so
-//! Python sees exactly what the command line writes. Runs release the GIL. An error is an
+//! bit for bit), the sweep and tuning tables as the CSV bytes the command writes (the same
+//! writer) and linear models as the JSON text the command writes (shortest round-trip
+//! numbers), so Python sees exactly what the command line writes. Runs release the GIL. An error is an
 //! `OrchestratorError` (a `ValueError`) with the command line's one-line message.
 //!
 //! The package declares its own data folder (the FMUs and systems the wheel ships) as the
 //! study's installed folder (`ce150_study::locate::set_installed_dirs`), so the search path is
 //! `system_dirs`, the package's data, the current folder; never the interpreter's folder.
 //!
-//! A new command of the command line that Python users call (e.g. `linearize`, `tune`) gets a
-//! `#[pyfunction]` here calling the study function the command calls, registered in
+//! A new command of the command line that Python users call gets a `#[pyfunction]` here calling the study function the command calls, registered in
 //! `_native`, and a wrapper with its docstring in `python/ce150_orchestrator/__init__.py`
 //! (`tests/test_python_package.py` checks that every command has one or is listed as
 //! command-line only).
@@ -26,9 +27,12 @@ use ce150_study::metrics::{self, AxisMetrics};
 use ce150_study::run::{self, ControllerChoice, StudyRequest, SystemChoice};
 use ce150_study::scenarios::{self, Scenario};
 use ce150_study::sweep::{self, Sweep, SweepOptions, SweepSpec};
-use ce150_study::{compare, locate, report};
+use ce150_study::tune::{TuneOptions, TuneSpec, Tuner};
+use ce150_study::{bode, compare, locate, report};
 use cosim_master::session::{self, OpenSystem, Silent};
 use cosim_master::{Results, Signals};
+use fmi_import::FmuOptions;
+use linear_analysis::system::{self as linear, LinearizeRequest, ZieglerNicholsRequest};
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -364,6 +368,152 @@ fn sweep_runs(
         .map_err(error)
 }
 
+/// Linearizes an ME FMU or a system of them like `orchestrator linearize`; returns the JSON text
+/// the command writes to `--output-file`, and draws the Bode figure into `bode` when given.
+#[pyfunction]
+#[pyo3(signature = (model, trim, guess, inputs, outputs, loops, fmus, fmu_dirs, no_check, bode_file=None))]
+#[allow(clippy::too_many_arguments)]
+fn linearize_json(
+    py: Python<'_>,
+    model: PathBuf,
+    trim: Vec<(String, f64)>,
+    guess: Vec<(String, f64)>,
+    inputs: Vec<String>,
+    outputs: Vec<String>,
+    loops: Vec<String>,
+    fmus: Vec<String>,
+    fmu_dirs: Vec<PathBuf>,
+    no_check: bool,
+    bode_file: Option<PathBuf>,
+) -> PyResult<String> {
+    finite(&trim, "trim")?;
+    finite(&guess, "guess")?;
+    py.allow_threads(|| {
+        let options = FmuOptions {
+            check_model_description: !no_check,
+        };
+        let open = linear::open_model(&model, &fmus, &fmu_dirs, options).map_err(error)?;
+        let request = LinearizeRequest {
+            inputs,
+            outputs,
+            trim,
+            guess,
+            loops,
+            ..LinearizeRequest::default()
+        };
+        let result = linear::linearize(&open, &request).map_err(error)?;
+        if let Some(path) = bode_file {
+            let name = model
+                .file_name()
+                .map_or(String::new(), |n| n.to_string_lossy().into_owned());
+            bode::linearization_figure(&name, &result)
+                .map_err(error)?
+                .write(&path)
+                .map_err(error)?;
+        }
+        serde_json::to_string_pretty(&result.to_json().map_err(error)?).map_err(error)
+    })
+}
+
+/// `NAME=VALUE` values must be finite, as the command line's.
+fn finite(values: &[(String, f64)], option: &str) -> PyResult<()> {
+    match values.iter().find(|(_, v)| !v.is_finite()) {
+        Some((name, _)) => Err(error(format!("{option} {name}: the value must be finite"))),
+        None => Ok(()),
+    }
+}
+
+/// The Ziegler-Nichols design of `orchestrator tune --method ziegler-nichols`; returns the JSON
+/// text the command writes to `--output-file`.
+#[pyfunction]
+#[pyo3(signature = (plant, pairs, trim, guess, subsystems, fmus))]
+fn ziegler_nichols_json(
+    py: Python<'_>,
+    plant: PathBuf,
+    pairs: Vec<(String, String)>,
+    trim: Vec<(String, f64)>,
+    guess: Vec<(String, f64)>,
+    subsystems: Vec<(String, Vec<String>)>,
+    fmus: Vec<String>,
+) -> PyResult<String> {
+    finite(&trim, "trim")?;
+    finite(&guess, "guess")?;
+    py.allow_threads(|| {
+        let open = linear::open_model(&plant, &fmus, &[], FmuOptions::default()).map_err(error)?;
+        let request = ZieglerNicholsRequest {
+            pairs,
+            trim,
+            guess,
+            subsystems,
+        };
+        let design = linear::ziegler_nichols(&open, &request).map_err(error)?;
+        serde_json::to_string_pretty(&design.to_json()).map_err(error)
+    })
+}
+
+/// Runs tuning spec `spec` (a file) like `orchestrator tune SPEC`; returns `(table CSV, preset
+/// .ssv text, summary, best values in the spec's order, parameter names, objective, violated
+/// constraints)`.
+#[pyfunction]
+#[pyo3(signature = (spec, preset_name, jobs=None, max_evaluations=None, system_dirs=Vec::new(), fmus=Vec::new()))]
+#[allow(clippy::type_complexity)]
+fn tune_spec(
+    py: Python<'_>,
+    spec: PathBuf,
+    preset_name: String,
+    jobs: Option<usize>,
+    max_evaluations: Option<usize>,
+    system_dirs: Vec<PathBuf>,
+    fmus: Vec<String>,
+) -> PyResult<(
+    String,
+    String,
+    String,
+    Vec<f64>,
+    Vec<String>,
+    f64,
+    Vec<String>,
+)> {
+    let jobs = ce150_study::jobs::worker_threads(jobs, "jobs").map_err(error)?;
+    py.allow_threads(|| {
+        let parsed = TuneSpec::read(&spec).map_err(error)?;
+        let options = TuneOptions {
+            sweep: SweepOptions {
+                jobs: Some(jobs),
+                search_dirs: system_dirs,
+                fmu_overrides: fmus,
+                ..SweepOptions::default()
+            },
+            max_evaluations,
+        };
+        let tuner = Tuner::prepare(parsed, &options.sweep).map_err(error)?;
+        let result = tuner.run(&options, &mut |_, _| {}).map_err(error)?;
+        let preset = tuner
+            .best_preset_text(
+                &result,
+                &preset_name,
+                &spec.display().to_string(),
+                &options.sweep,
+            )
+            .map_err(error)?;
+        let best = result.best();
+        Ok((
+            result.table_csv(&tuner.spec),
+            preset,
+            result.text(&tuner.spec),
+            best.values.clone(),
+            tuner
+                .spec
+                .parameters
+                .iter()
+                .map(|p| p.name.clone())
+                .collect(),
+            best.score.objective,
+            best.score.violated.clone(),
+        ))
+    })
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("OrchestratorError", m.py().get_type::<OrchestratorError>())?;
@@ -378,5 +528,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(write_report, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_csv, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_runs, m)?)?;
+    m.add_function(wrap_pyfunction!(linearize_json, m)?)?;
+    m.add_function(wrap_pyfunction!(ziegler_nichols_json, m)?)?;
+    m.add_function(wrap_pyfunction!(tune_spec, m)?)?;
     Ok(())
 }

@@ -9,12 +9,16 @@ command line                        Python
 ``orchestrator report``             ``report(output_dir, jobs=...)``
 ``orchestrator sweep SPEC``         ``sweep(spec)``; on a Dask cluster
                                     ``ce150_orchestrator.dask.sweep_on_dask(spec, client)``
+``orchestrator linearize MODEL``    ``linearize(model, trim={...}, inputs=[...], ...)``
+``orchestrator tune SPEC``          ``tune(spec)``
+``orchestrator tune --method        ``ziegler_nichols(plant, pairs=[...], trim={...})``
+ziegler-nichols``
 ``orchestrator simulate``, ``info``  command line only (one FMU: FMPy does it in Python)
 ==================================  ==================================================
 
-A command the command line gains (``linearize``, ``tune``) gets its function here the same way:
-a native function in ``src/lib.rs`` calling the study function the command calls, and a
-wrapper below with its docstring, listed in ``__all__``.
+A command the command line gains gets its function here the same way: a native function in
+``src/lib.rs`` calling the library function the command calls, and a wrapper below with its
+docstring, listed in ``__all__``.
 
 **Systems and FMUs.** The package ships ``CE150.fmu``, ``FISC.fmu``, ``PID.fmu`` and the study
 systems ``ce150-fisc.ssp`` and ``ce150-pid.ssp`` in :data:`DATA_DIR`. A controller ``NAME`` is
@@ -52,6 +56,7 @@ from . import _native
 
 __all__ = [
     "run", "scenario", "compare", "report", "sweep", "sweep_runs",
+    "linearize", "LinearModel", "tune", "Tuning", "ziegler_nichols",
     "search_path", "controllers", "system_file", "read_table", "spec_text",
     "OrchestratorError", "DivergedWarning", "Report", "DATA_DIR", "__version__",
 ]
@@ -298,3 +303,154 @@ def sweep(spec: PathLike, jobs: Optional[int] = None, system_dirs: Sequence[Path
     text, file = spec_text(spec)
     table, _, _ = _native.sweep_csv(text, file, first, count, jobs, _dirs(system_dirs), False)
     return table if raw else read_table(table)
+
+
+def _pairs(values: Optional[Mapping[str, float]], option: str) -> List[Tuple[str, float]]:
+    if values is None:
+        return []
+    if not isinstance(values, Mapping):
+        raise TypeError(f"{option} maps names to numbers, e.g. {{'psi': 0.5}}")
+    return [(str(name), float(value)) for name, value in values.items()]
+
+
+def _names(names: Optional[Sequence[str]], option: str) -> List[str]:
+    if names is None:
+        return []
+    if isinstance(names, str):
+        raise TypeError(f"{option} is a list of names, not one text")
+    return [str(n) for n in names]
+
+
+def _matrix(rows: List[List[float]], shape: Tuple[int, int]) -> np.ndarray:
+    return np.array(rows, dtype=np.float64).reshape(shape)
+
+
+class LinearModel(NamedTuple):
+    """A linear model ``dx = A x + B u, y = C x + D u`` at an operating point
+    (:func:`linearize`); the matrices are float64 arrays, row-major as in the JSON."""
+
+    states: List[str]
+    inputs: List[str]
+    outputs: List[str]
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    #: The eigenvalues of ``A`` (complex).
+    eigenvalues: np.ndarray
+    #: ``{"kind", "x", "u", "all_inputs", "y", "max_abs_derivative"}`` as in the JSON.
+    operating_point: dict
+    #: How the Jacobians were obtained: ``directional derivatives`` or ``central differences``.
+    jacobian: str
+    #: The loops broken at ``loops`` inputs: ``{"input", "output", "margins"}`` each.
+    loops: List[dict]
+    #: The whole JSON document, as ``orchestrator linearize --output-file`` writes it.
+    json: dict
+
+
+def linearize(model: PathLike, trim: Optional[Mapping[str, float]] = None,
+              guess: Optional[Mapping[str, float]] = None,
+              inputs: Optional[Sequence[str]] = None, outputs: Optional[Sequence[str]] = None,
+              loops: Optional[Sequence[str]] = None, bode: Optional[PathLike] = None,
+              fmus: Optional[Mapping[str, PathLike]] = None,
+              fmu_dirs: Sequence[PathLike] = (), no_check: bool = False) -> LinearModel:
+    """Linearizes an ME FMU or a system of them, like ``orchestrator linearize MODEL``.
+
+    ``trim`` maps names (states or outputs, held; inputs, fixed) to values of the steady state
+    ``der(x) = 0`` (``--trim``), found by Newton from the start values and ``guess``
+    (``--guess``); without it the model is linearized at its start point. ``inputs`` and
+    ``outputs`` choose the model's columns and rows (default every Real open input and
+    output); ``loops`` breaks the loop at these control inputs (``component.input``) and
+    reports their margins (``--loop``); ``bode`` writes the Bode figure (PNG, or SVG).
+    ``fmus`` maps components to FMU files and ``fmu_dirs`` are searched for a system's FMUs.
+
+    Returns a :class:`LinearModel`, the same numbers as the command's ``--output-file``.
+    """
+    import json
+
+    text = _native.linearize_json(
+        os.fspath(model), _pairs(trim, "trim"), _pairs(guess, "guess"),
+        _names(inputs, "inputs"), _names(outputs, "outputs"), _names(loops, "loops"),
+        [f"{c}={os.fspath(p)}" for c, p in (fmus or {}).items()], _dirs(fmu_dirs), no_check,
+        None if bode is None else os.fspath(bode))
+    doc = json.loads(text)
+    n, m, p = len(doc["states"]), len(doc["inputs"]), len(doc["outputs"])
+    eig = np.array([complex(re, im) for re, im in doc["eigenvalues"]], dtype=np.complex128)
+    return LinearModel(states=doc["states"], inputs=doc["inputs"], outputs=doc["outputs"],
+                       A=_matrix(doc["A"], (n, n)), B=_matrix(doc["B"], (n, m)),
+                       C=_matrix(doc["C"], (p, n)), D=_matrix(doc["D"], (p, m)),
+                       eigenvalues=eig, operating_point=doc["operating_point"],
+                       jacobian=doc["jacobian"], loops=doc.get("loops", []), json=doc)
+
+
+def ziegler_nichols(plant: PathLike, pairs: Sequence[Tuple[str, str]],
+                    trim: Optional[Mapping[str, float]] = None,
+                    guess: Optional[Mapping[str, float]] = None,
+                    subsystems: Optional[Mapping[str, Sequence[str]]] = None,
+                    fmus: Optional[Mapping[str, PathLike]] = None) -> dict:
+    """The classic Ziegler-Nichols PID gains of each channel of a plant FMU's linearization at
+    a trim, like ``orchestrator tune --method ziegler-nichols --plant PLANT --pairs ...``.
+
+    ``pairs`` are ``(input, output)`` channels of the decentralized design, e.g.
+    ``[("u1", "psi"), ("u2", "phi")]``; ``trim`` and ``guess`` as for :func:`linearize`;
+    ``subsystems`` maps each pair's output to the states of its subsystem (default the
+    nearest-output rule, docs/model.md section 10).
+
+    Returns the command's ``--output-file`` JSON as a dict: ``channels`` (``input``,
+    ``output``, ``states``, ``ultimate`` with ``frequency``, ``gain``, ``period``, and
+    ``gains`` with ``kp``, ``ti``, ``td``), ``operating_point``, ``jacobian``, ``rule``.
+    """
+    import json
+
+    if isinstance(pairs, str):
+        raise TypeError("pairs is a list of (input, output) tuples, e.g. [('u1', 'psi')]")
+    pair_list = [(str(i), str(o)) for i, o in pairs]
+    subs = [(str(o), _names(states, "subsystems")) for o, states in (subsystems or {}).items()]
+    text = _native.ziegler_nichols_json(
+        os.fspath(plant), pair_list, _pairs(trim, "trim"), _pairs(guess, "guess"), subs,
+        [f"{c}={os.fspath(p)}" for c, p in (fmus or {}).items()])
+    return json.loads(text)
+
+
+class Tuning(NamedTuple):
+    """What :func:`tune` found."""
+
+    #: One row per evaluation (the command's ``--output-file``), numbers exactly as written.
+    table: "DataFrame"
+    #: The best parameters as ``.ssv`` text (the command's ``--preset-file``).
+    preset: str
+    #: ``{parameter: value}`` of the best candidate, in the spec's order.
+    best: Dict[str, float]
+    objective: float
+    #: The constraints the best candidate violates (empty: feasible).
+    violated: List[str]
+    #: The command's summary, as it prints it.
+    summary: str
+
+
+def tune(spec: PathLike, jobs: Optional[int] = None, max_evaluations: Optional[int] = None,
+         preset_name: Optional[str] = None, system_dirs: Sequence[PathLike] = (),
+         fmus: Optional[Mapping[str, PathLike]] = None) -> Tuning:
+    """Robust tuning from a spec file (TOML; README "Tuning" and ``tuning/``), like
+    ``orchestrator tune SPEC``: argmin's Nelder-Mead over the spec's parameters, each candidate
+    scored on its scenarios and Monte Carlo sample on ``jobs`` threads (default every core).
+
+    ``max_evaluations`` overrides the spec's budget; ``preset_name`` names the preset (default
+    ``tuned``); ``system_dirs`` and ``fmus`` (component to FMU file) as for the command.
+
+    Returns a :class:`Tuning`; ``Tuning.preset`` is the ``.ssv`` text the command writes
+    (save it into a file to use it as a preset).
+    """
+    table, preset, summary, values, names, objective, violated = _native.tune_spec(
+        os.fspath(spec), preset_name or "tuned", jobs, max_evaluations, _dirs(system_dirs),
+        [f"{c}={os.fspath(p)}" for c, p in (fmus or {}).items()])
+    return Tuning(table=read_tune_table(table), preset=preset,
+                  best=dict(zip(names, values)), objective=objective, violated=list(violated),
+                  summary=summary)
+
+
+def read_tune_table(csv: str) -> "DataFrame":
+    """The tuning table (CSV text) as a pandas DataFrame, numbers exactly as written."""
+    import pandas as pd
+
+    return pd.read_csv(io.StringIO(csv), float_precision="round_trip")
