@@ -147,7 +147,8 @@ pub fn identifiers() -> Vec<&'static str> {
     FMUS.iter().map(|spec| spec.identifier).collect()
 }
 
-/// `cargo xtask fmus`: builds and packages every FMU; returns the archive paths.
+/// `cargo xtask fmus`: builds and packages every FMU, FMI 2.0 in `target/fmu/` and FMI 3.0 in
+/// `target/fmu/fmi3/`; returns the FMI 2.0 archive paths.
 pub fn fmus() -> Result<Vec<PathBuf>, String> {
     let root = workspace_root();
     // The profile of what ships (Cargo.toml, `[profile.dist]`).
@@ -190,7 +191,8 @@ pub fn fmus() -> Result<Vec<PathBuf>, String> {
         written.push(path);
     }
     written.extend(write_ssps(&root, &out_dir)?);
-    written.extend(fmus3(&root, &out_dir.join("fmi3"), ext)?);
+    // Written beside, not returned: what the callers ship (the Python wheel) stays FMI 2.0.
+    fmus3(&root, &out_dir.join("fmi3"), ext)?;
     Ok(written)
 }
 
@@ -364,6 +366,27 @@ mod tests {
             assert_eq!(md.co_simulation.unwrap().model_identifier, spec.identifier);
         }
         assert_eq!(identifiers(), ["CE150", "FISC", "PID"]);
+    }
+
+    /// The FMI 3.0 model descriptions pass the FMI 3.0 check (xml3_of refuses any problem), read
+    /// back to what was written, and keep every FMI 2.0 name.
+    #[test]
+    fn generated_fmi3_model_descriptions_are_valid() {
+        for spec in &FMUS {
+            let xml = (spec.model_description3)().unwrap();
+            let md3 = model_description::fmi3::ModelDescription::from_xml(&xml).unwrap();
+            assert_eq!(md3.to_xml(), xml);
+            let cs = md3.co_simulation.as_ref().unwrap();
+            assert_eq!(cs.interface.model_identifier, spec.identifier);
+            let md2 =
+                model_description::ModelDescription::from_xml(&(spec.model_description)().unwrap())
+                    .unwrap();
+            assert_eq!(md3.model_exchange.is_some(), md2.model_exchange.is_some());
+            for v in &md2.model_variables {
+                assert!(md3.variable_by_name(&v.name).is_some(), "{}", v.name);
+            }
+            assert_eq!(md3.model_variables.len(), md2.model_variables.len() + 1);
+        }
     }
 
     /// Every study system is packed, and every FMU its components name is one we package.
