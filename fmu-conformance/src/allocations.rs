@@ -258,6 +258,103 @@ pub fn hot_path_allocations<M: fmi_export::Model>(
     Ok(count)
 }
 
+/// The FMI 3.0 twin of [`hot_path_allocations`]: 1000 rounds of `fmi3SetFloat64(input)`,
+/// `fmi3GetFloat64(output)`, `fmi3DoStep` through the FMI 3.0 front's C-ABI functions; returns
+/// the number of heap allocations they made.
+pub fn fmi3_hot_path_allocations<M: fmi_export::Model>(
+    input: &str,
+    output: &str,
+) -> Result<usize, String> {
+    use fmi_export::fmi3::{describe, ffi, value_references};
+    use fmi3_abi::*;
+    use std::ptr;
+
+    let vr = |name: &str| {
+        M::declaration()
+            .variables
+            .iter()
+            .position(|v| v.name == name)
+            .map(|i| [value_references::of_index::<M>(i)])
+            .ok_or_else(|| format!("no variable {name}"))
+    };
+    let (input, output) = (vr(input)?, vr(output)?);
+    let name = std::ffi::CString::new("fmi3 hot path").map_err(|e| e.to_string())?;
+    let token =
+        std::ffi::CString::new(describe::instantiation_token::<M>()).map_err(|e| e.to_string())?;
+    let mut c = ptr::null_mut();
+    let instantiate = || {
+        // SAFETY: live NUL-terminated strings; no intermediate variables, no logger.
+        c = unsafe {
+            ffi::instantiate_co_simulation::<M>(
+                name.as_ptr(),
+                token.as_ptr(),
+                ptr::null(),
+                fmi3False,
+                fmi3False,
+                fmi3False,
+                fmi3False,
+                ptr::null(),
+                0,
+                ptr::null_mut(),
+                None,
+                None,
+            )
+        }
+    };
+    if allocations_during(instantiate) == 0 {
+        return Err("the allocation counter is not installed (#[global_allocator])".to_string());
+    }
+    if c.is_null() {
+        return Err("fmi3InstantiateCoSimulation failed".to_string());
+    }
+    // SAFETY: c is the live instance created above.
+    let statuses = unsafe {
+        [
+            ffi::enter_initialization_mode::<M>(c, fmi3False, 0.0, 0.0, fmi3False, 0.0),
+            ffi::simple::<M>(c, fmi_export::fmi3::calls::Call::ExitInitializationMode),
+        ]
+    };
+    if let Some(bad) = statuses.iter().find(|s| **s != fmi3Status::OK) {
+        // SAFETY: c is live and freed once.
+        unsafe { ffi::free_instance::<M>(c) };
+        return Err(format!("initialization returned {}", bad.name()));
+    }
+    let mut statuses = Vec::with_capacity(3000);
+    let h = 1e-3;
+    let mut value = [0.0];
+    let (mut event, mut terminate, mut early, mut last) = (0u8, 0u8, 0u8, 0.0);
+    let count = allocations_during(|| {
+        for k in 0..1000 {
+            let u = [0.3 + 1e-4 * k as f64];
+            // SAFETY: one value reference and one value behind each pointer; c is live.
+            statuses.push(unsafe { ffi::set_float64::<M>(c, input.as_ptr(), 1, u.as_ptr(), 1) });
+            // SAFETY: as above, with a writable value.
+            statuses.push(unsafe {
+                ffi::get_float64::<M>(c, output.as_ptr(), 1, value.as_mut_ptr(), 1)
+            });
+            // SAFETY: c is live; four writable out-values.
+            statuses.push(unsafe {
+                ffi::do_step::<M>(
+                    c,
+                    k as f64 * h,
+                    h,
+                    fmi3True,
+                    &mut event,
+                    &mut terminate,
+                    &mut early,
+                    &mut last,
+                )
+            });
+        }
+    });
+    // SAFETY: c is the live instance created above, freed once.
+    unsafe { ffi::free_instance::<M>(c) };
+    if let Some(bad) = statuses.iter().find(|s| **s != fmi3Status::OK) {
+        return Err(format!("an FMI 3.0 hot-path call returned {}", bad.name()));
+    }
+    Ok(count)
+}
+
 /// Runs 1000 right-hand-side evaluations of a Model Exchange solver on an in-process instance of
 /// `M` in continuous-time mode (`fmi2SetTime`, `fmi2SetContinuousStates`, `fmi2SetReal(input)`,
 /// `fmi2GetReal(output)`, `fmi2GetDerivatives`, `fmi2CompletedIntegratorStep`) and returns the

@@ -4,8 +4,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use fmu_conformance::allocations::{
-    CountingAllocator, hot_path_allocations, model_exchange_hot_path_allocations,
-    oversized_argument_allocation,
+    CountingAllocator, fmi3_hot_path_allocations, hot_path_allocations,
+    model_exchange_hot_path_allocations, oversized_argument_allocation,
 };
 
 #[global_allocator]
@@ -37,5 +37,14 @@ fn the_model_exchange_hot_path_does_not_allocate() {
     assert_eq!(
         count, 0,
         "{count} heap allocations in 1000 right-hand-side evaluations"
+    );
+}
+
+#[test]
+fn the_fmi3_hot_path_does_not_allocate() {
+    let count = fmi3_hot_path_allocations::<fmu_plant::Ce150Fmu>("u1", "x[1]").unwrap();
+    assert_eq!(
+        count, 0,
+        "{count} heap allocations in 1000 fmi3SetFloat64/fmi3GetFloat64/fmi3DoStep rounds"
     );
 }
