@@ -183,7 +183,10 @@ pub fn model_description<M: Model>() -> Result<fmi3::ModelDescription, String> {
         if v.causality == Causality::Output {
             structure.outputs.push(fmi3::Unknown {
                 value_reference: value_references::of_index::<M>(i),
-                dependencies: Some(dependencies::<M>(v.depends_on, v.name)?),
+                dependencies: Some(dependencies::<M>(
+                    value_references::output_dependencies::<M>(i),
+                    v.name,
+                )?),
                 dependencies_kind: None,
             });
         }
@@ -235,7 +238,10 @@ pub fn model_description<M: Model>() -> Result<fmi3::ModelDescription, String> {
             let what = format!("der({})", state.variable);
             structure.continuous_state_derivatives.push(fmi3::Unknown {
                 value_reference: derivative_vr,
-                dependencies: Some(dependencies::<M>(state.derivative_depends_on, &what)?),
+                dependencies: Some(dependencies::<M>(
+                    value_references::derivative_dependencies::<M>(i),
+                    &what,
+                )?),
                 dependencies_kind: None,
             });
             initial_unknowns.push(derivative_vr);

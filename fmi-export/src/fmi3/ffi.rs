@@ -714,18 +714,14 @@ pub unsafe fn no_such_type<M: Model>(
 /// references: those of `<ModelStructure>` (`<Output>`, `<ContinuousStateDerivative>`).
 fn dependencies_of<M: Model>(vr: u32) -> CallResult<Vec<u32>> {
     let d = M::declaration();
-    let names: &[&str] = if let Some((_, v)) = d.variables.iter().enumerate().find(|(i, v)| {
-        value_references::of_index::<M>(*i) == vr && v.causality == crate::Causality::Output
-    }) {
-        v.depends_on
-    } else if let Some(state) = d.model_exchange.as_ref().and_then(|me| {
-        me.states
-            .iter()
-            .enumerate()
-            .find(|(i, _)| d.derivative_value_reference(*i) == vr)
-            .map(|(_, s)| s)
-    }) {
-        state.derivative_depends_on
+    let output = (0..d.variables.len()).find(|&i| {
+        d.variables[i].causality == crate::Causality::Output
+            && value_references::of_index::<M>(i) == vr
+    });
+    let names: &[&str] = if let Some(i) = output {
+        value_references::output_dependencies::<M>(i)
+    } else if let Some(i) = (0..d.state_count()).find(|&i| d.derivative_value_reference(i) == vr) {
+        value_references::derivative_dependencies::<M>(i)
     } else {
         return Err(CallError::error(format!(
             "value reference {vr} is no output or state derivative (the unknowns of \

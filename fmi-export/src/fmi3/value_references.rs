@@ -65,3 +65,22 @@ pub fn declared<M: Model>(vr: u32) -> Option<usize> {
         .nth(k)
         .map(|(i, _)| i)
 }
+
+/// The names the declared output `i` depends on (`<Output dependencies>` and
+/// `fmi3GetVariableDependencies`: one place for both).
+pub fn output_dependencies<M: Model>(i: usize) -> &'static [&'static str] {
+    M::declaration()
+        .variables
+        .get(i)
+        .map_or(&[], |v| v.depends_on)
+}
+
+/// The names `der(states[i])` depends on (`<ContinuousStateDerivative dependencies>` and
+/// `fmi3GetVariableDependencies`).
+pub fn derivative_dependencies<M: Model>(i: usize) -> &'static [&'static str] {
+    M::declaration()
+        .model_exchange
+        .as_ref()
+        .and_then(|me| me.states.get(i))
+        .map_or(&[], |s| s.derivative_depends_on)
+}
