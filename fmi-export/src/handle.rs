@@ -163,6 +163,46 @@ pub unsafe fn c_str<'a>(ptr: *const c_char) -> Option<&'a str> {
     unsafe { CStr::from_ptr(ptr) }.to_str().ok()
 }
 
+/// `fmi2SetDebugLogging` / `fmi3SetDebugLogging` (the same arguments in both standards):
+/// `n_categories` names, at most the FMU's categories, each one of them; none means all.
+///
+/// # Safety
+/// `categories` must be NULL or point to `n_categories` pointers, each NULL or a NUL-terminated
+/// string valid for the call (checked against the number of categories before it is read).
+pub unsafe fn set_debug_logging<M: Model>(
+    h: &mut Instance<M>,
+    logging_on: bool,
+    n_categories: usize,
+    categories: *const *const c_char,
+) -> CallResult {
+    use crate::logging::{CATEGORIES, Category};
+    if n_categories > CATEGORIES.len() {
+        return Err(CallError::error(format!(
+            "nCategories = {n_categories}, but this FMU has {} log categories (a call names \
+             each at most once)",
+            CATEGORIES.len()
+        )));
+    }
+    // SAFETY: the host promises n_categories strings (not more than our categories, checked
+    // above).
+    let names = unsafe { slice_in(categories, n_categories, "categories") }?;
+    let mut chosen = [Category::Events; CATEGORIES.len()];
+    for (&name, slot) in names.iter().zip(chosen.iter_mut()) {
+        // SAFETY: each element is a NUL-terminated string or NULL.
+        let name = unsafe { c_str(name) }.ok_or_else(|| CallError::error("a category is NULL"))?;
+        *slot = Category::from_name(name).ok_or_else(|| {
+            let known: Vec<&str> = CATEGORIES.iter().map(|c| c.name()).collect();
+            CallError::error(format!(
+                "unknown log category \"{name}\"; this FMU has {}",
+                known.join(", ")
+            ))
+        })?;
+    }
+    h.logger_mut()
+        .set_categories(logging_on, &chosen[..names.len()]);
+    Ok(())
+}
+
 // ---- FMU states handed out as pointers ------------------------------------------------------
 
 /// The snapshot behind an FMU-state pointer, if this instance handed it out.

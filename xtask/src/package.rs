@@ -159,81 +159,76 @@ pub fn fmus() -> Result<Vec<PathBuf>, String> {
     cargo(&args)?;
     let (platform, ext) = platform()?;
     let out_dir = root.join("target").join("fmu");
-    fs::create_dir_all(&out_dir).map_err(|e| format!("creating {}: {e}", out_dir.display()))?;
     let mut written = Vec::new();
     for spec in &FMUS {
-        let library = root
-            .join("target")
-            .join("dist")
-            .join(library_file_name(spec.library, ext));
-        let binary =
-            fs::read(&library).map_err(|e| format!("reading {}: {e}", library.display()))?;
-        let mut entries: Vec<(String, Vec<u8>)> = vec![
-            (
-                "modelDescription.xml".to_string(),
-                (spec.model_description)()?.into_bytes(),
-            ),
-            (
-                format!("binaries/{platform}/{}.{ext}", spec.identifier),
-                binary,
-            ),
-            (
-                "documentation/index.html".to_string(),
-                (spec.documentation)().into_bytes(),
-            ),
-        ];
-        if let Some(dir) = spec.resources_dir {
-            entries.extend(resource_entries(&root.join(dir))?);
-        }
-        let path = out_dir.join(format!("{}.fmu", spec.identifier));
-        write_zip(&path, &entries)?;
-        println!("xtask: wrote {}", path.display());
-        written.push(path);
+        let (xml, documentation) = ((spec.model_description)()?, (spec.documentation)());
+        written.push(package(
+            &root,
+            &out_dir,
+            spec,
+            platform,
+            ext,
+            xml,
+            documentation,
+        )?);
     }
     written.extend(write_ssps(&root, &out_dir)?);
-    // Written beside, not returned: what the callers ship (the Python wheel) stays FMI 2.0.
-    fmus3(&root, &out_dir.join("fmi3"), ext)?;
+    // `target/fmu/fmi3/`: the FMI 3.0 FMUs (the same libraries, which export both standards,
+    // under `binaries/<arch>-<os>/`) and the study systems over them (the same `.ssd`s: the FMI
+    // 3.0 FMUs keep the FMI 2.0 names). Written beside, not returned: what the callers ship
+    // (the Python wheel) stays FMI 2.0.
+    let out_dir3 = out_dir.join("fmi3");
+    for spec in &FMUS {
+        let (xml, documentation) = ((spec.model_description3)()?, (spec.documentation3)());
+        package(
+            &root,
+            &out_dir3,
+            spec,
+            platform3()?,
+            ext,
+            xml,
+            documentation,
+        )?;
+    }
+    write_ssps(&root, &out_dir3)?;
     Ok(written)
 }
 
-/// `target/fmu/fmi3/`: the FMI 3.0 FMUs (the same libraries, which export both standards, under
-/// `binaries/<arch>-<os>/`, with the FMI 3.0 modelDescription.xml and documentation) and the
-/// study systems over them (the same `.ssd`s: the FMI 3.0 FMUs keep the FMI 2.0 names).
-fn fmus3(root: &Path, out_dir: &Path, ext: &str) -> Result<Vec<PathBuf>, String> {
-    let platform = platform3()?;
+/// `out_dir/<identifier>.fmu` of `spec`: `xml`, the `dist` library under
+/// `binaries/<platform>/`, `documentation`, the resources.
+fn package(
+    root: &Path,
+    out_dir: &Path,
+    spec: &FmuSpec,
+    platform: &str,
+    ext: &str,
+    xml: String,
+    documentation: String,
+) -> Result<PathBuf, String> {
     fs::create_dir_all(out_dir).map_err(|e| format!("creating {}: {e}", out_dir.display()))?;
-    let mut written = Vec::new();
-    for spec in &FMUS {
-        let library = root
-            .join("target")
-            .join("dist")
-            .join(library_file_name(spec.library, ext));
-        let binary =
-            fs::read(&library).map_err(|e| format!("reading {}: {e}", library.display()))?;
-        let mut entries: Vec<(String, Vec<u8>)> = vec![
-            (
-                "modelDescription.xml".to_string(),
-                (spec.model_description3)()?.into_bytes(),
-            ),
-            (
-                format!("binaries/{platform}/{}.{ext}", spec.identifier),
-                binary,
-            ),
-            (
-                "documentation/index.html".to_string(),
-                (spec.documentation3)().into_bytes(),
-            ),
-        ];
-        if let Some(dir) = spec.resources_dir {
-            entries.extend(resource_entries(&root.join(dir))?);
-        }
-        let path = out_dir.join(format!("{}.fmu", spec.identifier));
-        write_zip(&path, &entries)?;
-        println!("xtask: wrote {}", path.display());
-        written.push(path);
+    let library = root
+        .join("target")
+        .join("dist")
+        .join(library_file_name(spec.library, ext));
+    let binary = fs::read(&library).map_err(|e| format!("reading {}: {e}", library.display()))?;
+    let mut entries: Vec<(String, Vec<u8>)> = vec![
+        ("modelDescription.xml".to_string(), xml.into_bytes()),
+        (
+            format!("binaries/{platform}/{}.{ext}", spec.identifier),
+            binary,
+        ),
+        (
+            "documentation/index.html".to_string(),
+            documentation.into_bytes(),
+        ),
+    ];
+    if let Some(dir) = spec.resources_dir {
+        entries.extend(resource_entries(&root.join(dir))?);
     }
-    written.extend(write_ssps(root, out_dir)?);
-    Ok(written)
+    let path = out_dir.join(format!("{}.fmu", spec.identifier));
+    write_zip(&path, &entries)?;
+    println!("xtask: wrote {}", path.display());
+    Ok(path)
 }
 
 /// The systems of the study, `systems/ce150-*.ssd`, sorted.

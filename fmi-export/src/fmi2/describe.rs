@@ -51,6 +51,22 @@ impl std::fmt::Display for StartValue {
     }
 }
 
+/// A declared unit's `<BaseUnit>` (the same element in both standards).
+pub(crate) fn base_unit(u: &crate::declaration::UnitDeclaration) -> md::BaseUnit {
+    md::BaseUnit {
+        kg: u.base[0],
+        m: u.base[1],
+        s: u.base[2],
+        a: u.base[3],
+        k: u.base[4],
+        mol: u.base[5],
+        cd: u.base[6],
+        rad: u.base[7],
+        factor: u.factor,
+        offset: 0.0,
+    }
+}
+
 /// FNV-1a, 128 bit.
 fn fnv1a128(bytes: &[u8]) -> u128 {
     let mut hash: u128 = 0x6c62_272e_07bb_0142_62b8_2175_6295_c58d;
@@ -393,18 +409,7 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
             .iter()
             .map(|u| md::Unit {
                 name: u.name.to_string(),
-                base_unit: Some(md::BaseUnit {
-                    kg: u.base[0],
-                    m: u.base[1],
-                    s: u.base[2],
-                    a: u.base[3],
-                    k: u.base[4],
-                    mol: u.base[5],
-                    cd: u.base[6],
-                    rad: u.base[7],
-                    factor: u.factor,
-                    offset: 0.0,
-                }),
+                base_unit: Some(base_unit(u)),
                 display_units: Vec::new(),
             })
             .collect(),

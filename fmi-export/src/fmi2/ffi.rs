@@ -32,8 +32,8 @@ use crate::call::{CallError, CallResult, Status, guarded};
 use crate::fmi2::calls::Call;
 use crate::fmi2::describe;
 use crate::handle::{
-    Handle, c_str, free, free_state, handle_of, into_raw, out_ref, registered, slice_in, slice_out,
-    store,
+    Handle, c_str, free, free_state, handle_of, into_raw, out_ref, registered,
+    set_debug_logging as set_debug_logging_of, slice_in, slice_out, store,
 };
 use crate::instance::Instance;
 use crate::logging::{Category, LogSink, Logger};
@@ -225,33 +225,8 @@ pub unsafe fn set_debug_logging<M: Model>(
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c, Standard::Fmi2) };
     guard(handle, Call::SetDebugLogging, |h| {
-        let known = crate::logging::CATEGORIES;
-        if n_categories > known.len() {
-            return Err(CallError::error(format!(
-                "nCategories = {n_categories}, but this FMU has {} log categories (a call names \
-                 each at most once)",
-                known.len()
-            )));
-        }
-        // SAFETY: the host promises n_categories strings (not more than our categories, checked
-        // above).
-        let names = unsafe { slice_in(categories, n_categories, "categories") }?;
-        let mut chosen = [Category::Events; crate::logging::CATEGORIES.len()];
-        for (&name, slot) in names.iter().zip(chosen.iter_mut()) {
-            // SAFETY: each element is a NUL-terminated string or NULL.
-            let name =
-                unsafe { c_str(name) }.ok_or_else(|| CallError::error("a category is NULL"))?;
-            *slot = Category::from_name(name).ok_or_else(|| {
-                let known: Vec<&str> = known.iter().map(|c| c.name()).collect();
-                CallError::error(format!(
-                    "unknown log category \"{name}\"; this FMU has {}",
-                    known.join(", ")
-                ))
-            })?;
-        }
-        h.logger_mut()
-            .set_categories(logging_on != fmi2False, &chosen[..names.len()]);
-        Ok(())
+        // SAFETY: NULL or n_categories strings, per this function's contract.
+        unsafe { set_debug_logging_of(h, logging_on != fmi2False, n_categories, categories) }
     })
 }
 

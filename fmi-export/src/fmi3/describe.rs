@@ -14,7 +14,9 @@ use model_description as md;
 use model_description::fmi3;
 
 use crate::declaration::{Causality, Initial, Value, Variability, Variable};
-use crate::fmi2::describe::{GENERATION_TOOL, StartValue, fingerprint, has_start, start_value};
+use crate::fmi2::describe::{
+    GENERATION_TOOL, StartValue, base_unit, fingerprint, has_start, start_value,
+};
 use crate::fmi3::value_references;
 use crate::instance::effective_initial;
 use crate::logging::CATEGORIES;
@@ -295,18 +297,7 @@ pub fn model_description<M: Model>() -> Result<fmi3::ModelDescription, String> {
             .iter()
             .map(|u| fmi3::Unit {
                 name: u.name.to_string(),
-                base_unit: Some(md::BaseUnit {
-                    kg: u.base[0],
-                    m: u.base[1],
-                    s: u.base[2],
-                    a: u.base[3],
-                    k: u.base[4],
-                    mol: u.base[5],
-                    cd: u.base[6],
-                    rad: u.base[7],
-                    factor: u.factor,
-                    offset: 0.0,
-                }),
+                base_unit: Some(base_unit(u)),
                 display_units: Vec::new(),
             })
             .collect(),

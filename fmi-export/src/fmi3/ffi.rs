@@ -28,7 +28,8 @@ use crate::declaration::Value;
 use crate::fmi3::calls::Call;
 use crate::fmi3::{describe, value_references};
 use crate::handle::{
-    c_str, free, free_state, handle_of, into_raw, out_ref, registered, slice_in, slice_out, store,
+    c_str, free, free_state, handle_of, into_raw, out_ref, registered,
+    set_debug_logging as set_debug_logging_of, slice_in, slice_out, store,
 };
 use crate::instance::Instance;
 use crate::logging::{Category, LogSink, Logger};
@@ -319,31 +320,7 @@ pub unsafe fn set_debug_logging<M: Model>(
     // SAFETY: forwarded under this function's contract.
     unsafe {
         guard::<M>(c, Call::SetDebugLogging, |h| {
-            let known = crate::logging::CATEGORIES;
-            if n_categories > known.len() {
-                return Err(CallError::error(format!(
-                    "nCategories = {n_categories}, but this FMU has {} log categories (a call \
-                     names each at most once)",
-                    known.len()
-                )));
-            }
-            // SAFETY: the host promises n_categories strings (not more than our categories).
-            let names = slice_in(categories, n_categories, "categories")?;
-            let mut chosen = [Category::Events; crate::logging::CATEGORIES.len()];
-            for (&name, slot) in names.iter().zip(chosen.iter_mut()) {
-                // SAFETY: each element is a NUL-terminated string or NULL.
-                let name = c_str(name).ok_or_else(|| CallError::error("a category is NULL"))?;
-                *slot = Category::from_name(name).ok_or_else(|| {
-                    let known: Vec<&str> = known.iter().map(|c| c.name()).collect();
-                    CallError::error(format!(
-                        "unknown log category \"{name}\"; this FMU has {}",
-                        known.join(", ")
-                    ))
-                })?;
-            }
-            h.logger_mut()
-                .set_categories(logging_on != fmi3False, &chosen[..names.len()]);
-            Ok(())
+            set_debug_logging_of(h, logging_on != fmi3False, n_categories, categories)
         })
     }
 }
