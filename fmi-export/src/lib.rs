@@ -1,11 +1,14 @@
-//! The export layer: a model written once becomes an FMI 2.0 FMU (Co-Simulation, and Model
-//! Exchange for models that declare continuous states); the core is independent of the standard.
+//! The export layer: a model written once becomes an FMI 2.0 and an FMI 3.0 FMU (Co-Simulation,
+//! and Model Exchange for models that declare continuous states); the core is independent of the
+//! standard.
 //!
 //! A model crate implements [`Model`] for an adapter type and declares its variables once in an
 //! [`FmuDeclaration`]. From that one declaration this crate derives
-//! - the C ABI: [`export_fmi2!`] emits every FMI 2.0 function for the type, each going through
-//!   the one guard (state machine table, pointer checks, panic catching, logging);
-//! - the `modelDescription.xml`, the GUID and the HTML documentation ([`fmi2::describe`]);
+//! - the C ABI: [`export_fmi2!`] and [`export_fmi3!`] emit every function of each standard for
+//!   the type, each going through the one guard (state machine table, pointer checks, panic
+//!   catching, logging);
+//! - the `modelDescription.xml`, the GUID or instantiation token and the HTML documentation
+//!   ([`fmi2::describe`], [`fmi3::describe`]);
 //! - saving and restoring the variables in FMU states, and setting them by name ([`variables`]).
 //!
 //! The core, the same for every standard, inner to outer: [`declaration`] and [`model`] (what a
@@ -13,7 +16,7 @@
 //! trait), [`instance`] (one instance in safe Rust), [`variables`] and [`snapshot`] (FMU state),
 //! [`logging`], [`call`] (status, errors and the guard's logic) and [`handle`] (the shared FFI
 //! layer: instance pointers, host arrays, FMU-state pointers). One front per standard on top:
-//! [`fmi2`] (its call table, C functions and XML writer).
+//! [`fmi2`] and [`fmi3`] (each its call table, C functions and XML writer).
 pub mod call;
 pub mod declaration;
 pub mod fmi2;

@@ -1,5 +1,6 @@
-//! What an FMI 3.0 FMU says about itself, derived from the same [`FmuDeclaration`] as its FMI 2.0
-//! twin: the instantiation token and the modelDescription.xml (as
+//! What an FMI 3.0 FMU says about itself, derived from the same
+//! [`FmuDeclaration`](crate::FmuDeclaration) as its FMI 2.0 twin: the instantiation token and the
+//! modelDescription.xml (as
 //! [`model_description::fmi3::ModelDescription`], written by its deterministic writer).
 //!
 //! What differs from FMI 2.0 (and nothing else does): the value references of the non-Real

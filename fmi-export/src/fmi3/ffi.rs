@@ -5,7 +5,7 @@
 //! ([`crate::handle`]) finds the instance behind the host's pointer (NULL, misaligned, or not an
 //! FMI 3.0 instance of this model, an FMI 2.0 one included: `fmi3Error`), and the core's guard
 //! ([`crate::call::guarded`]) checks the call against the FMI 3.0 table
-//! ([`Call`](crate::fmi3::calls::Call)), catches panics and turns the outcome into a status, a
+//! ([`crate::fmi3::calls::Call`]), catches panics and turns the outcome into a status, a
 //! logged message and the standard's state transition.
 //!
 //! Pointer arguments become slices by [`slice_in`]/[`slice_out`] (NULL refused when elements are
