@@ -25,7 +25,7 @@ pub fn has_start<M>(variable: &Variable<M>) -> bool {
 }
 
 /// The model's default value of `variable`, as the modelDescription writes it.
-fn start_value<M: Model>(model: &M, variable: &Variable<M>) -> StartValue {
+pub(crate) fn start_value<M: Model>(model: &M, variable: &Variable<M>) -> StartValue {
     match variable.value {
         Value::Real { get, .. } => StartValue::Real(get(model)),
         Value::Integer { get, .. } | Value::Enumeration { get, .. } => {
@@ -35,7 +35,7 @@ fn start_value<M: Model>(model: &M, variable: &Variable<M>) -> StartValue {
     }
 }
 
-enum StartValue {
+pub(crate) enum StartValue {
     Real(f64),
     Integer(i32),
     Boolean(bool),
@@ -51,6 +51,22 @@ impl std::fmt::Display for StartValue {
     }
 }
 
+/// A declared unit's `<BaseUnit>` (the same element in both standards).
+pub(crate) fn base_unit(u: &crate::declaration::UnitDeclaration) -> md::BaseUnit {
+    md::BaseUnit {
+        kg: u.base[0],
+        m: u.base[1],
+        s: u.base[2],
+        a: u.base[3],
+        k: u.base[4],
+        mol: u.base[5],
+        cd: u.base[6],
+        rad: u.base[7],
+        factor: u.factor,
+        offset: 0.0,
+    }
+}
+
 /// FNV-1a, 128 bit.
 fn fnv1a128(bytes: &[u8]) -> u128 {
     let mut hash: u128 = 0x6c62_272e_07bb_0142_62b8_2175_6295_c58d;
@@ -62,13 +78,15 @@ fn fnv1a128(bytes: &[u8]) -> u128 {
 }
 
 /// A canonical text of everything the interface consists of (identifier, version, variables with
-/// their types, units, bounds, start values and dependencies, types, units, experiment).
-fn fingerprint<M: Model>() -> String {
+/// their types, units, bounds, start values and dependencies, types, units, experiment), headed
+/// by `standard` ("fmi2"; the FMI 3.0 front's instantiation token hashes the same text headed
+/// "fmi3").
+pub(crate) fn fingerprint<M: Model>(standard: &str) -> String {
     use std::fmt::Write;
     let d = M::declaration();
     let model = M::new();
     let mut text = format!(
-        "fmi2|{}|{}|{}\n",
+        "{standard}|{}|{}|{}\n",
         d.model_identifier, d.model_name, d.version
     );
     for v in d.variables {
@@ -131,7 +149,12 @@ fn fingerprint<M: Model>() -> String {
 /// The FMU's GUID: a hash of its interface, formatted as a UUID. Deterministic, and new exactly
 /// when the interface (anything in the modelDescription.xml) changes.
 pub fn guid<M: Model>() -> String {
-    let h = fnv1a128(fingerprint::<M>().as_bytes());
+    uuid_of(&fingerprint::<M>("fmi2"))
+}
+
+/// The 128-bit FNV-1a hash of `text`, formatted as a UUID in braces.
+pub(crate) fn uuid_of(text: &str) -> String {
+    let h = fnv1a128(text.as_bytes());
     // 8-4-4-4-12 hex digits of the 128-bit hash.
     format!(
         "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
@@ -386,18 +409,7 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
             .iter()
             .map(|u| md::Unit {
                 name: u.name.to_string(),
-                base_unit: Some(md::BaseUnit {
-                    kg: u.base[0],
-                    m: u.base[1],
-                    s: u.base[2],
-                    a: u.base[3],
-                    k: u.base[4],
-                    mol: u.base[5],
-                    cd: u.base[6],
-                    rad: u.base[7],
-                    factor: u.factor,
-                    offset: 0.0,
-                }),
+                base_unit: Some(base_unit(u)),
                 display_units: Vec::new(),
             })
             .collect(),
@@ -463,6 +475,26 @@ fn variability_name(v: Variability) -> &'static str {
 /// `documentation/index.html`: the model's own fragment (equations, notes), then tables of the
 /// variables generated from the same declaration as the XML.
 pub fn documentation_html<M: Model>() -> String {
+    let d = M::declaration();
+    documentation_with::<M>(
+        "FMI 2.0",
+        "GUID",
+        &guid::<M>(),
+        |i| d.variables[i].value_reference,
+        |v| format!("{:?}", v.base_type()),
+    )
+}
+
+/// The documentation of `M` under `standard` ("FMI 2.0", "FMI 3.0"), naming its `token` (the
+/// GUID, the instantiation token) and each variable's value reference by `value_reference` (of
+/// its declaration index): the FMI 3.0 front's page is this one with its own numbers.
+pub(crate) fn documentation_with<M: Model>(
+    standard: &str,
+    token_name: &str,
+    token: &str,
+    value_reference: impl Fn(usize) -> u32,
+    type_name: impl Fn(&Value<M>) -> String,
+) -> String {
     use std::fmt::Write;
     let d = M::declaration();
     let model = M::new();
@@ -474,8 +506,8 @@ pub fn documentation_html<M: Model>() -> String {
          table{{border-collapse:collapse}}td,th{{border:1px solid #bbb;padding:2px 6px;text-align:left}}\
          pre{{background:#f4f4f4;padding:0.6em}}</style>\n</head>\n<body>\n\
          <h1>{name}</h1>\n<p>{description}</p>\n\
-         <p>FMI 2.0 {interfaces} FMU, model identifier <code>{id}</code>, version {version}, \
-         GUID <code>{guid}</code>. Generated by {tool} from the model's variable declaration.</p>\n",
+         <p>{standard} {interfaces} FMU, model identifier <code>{id}</code>, version {version}, \
+         {token_name} <code>{guid}</code>. Generated by {tool} from the model's variable declaration.</p>\n",
         interfaces = if d.model_exchange.is_some() {
             "Co-Simulation and Model Exchange"
         } else {
@@ -485,7 +517,7 @@ pub fn documentation_html<M: Model>() -> String {
         description = escape(d.description),
         id = escape(d.model_identifier),
         version = escape(d.version),
-        guid = guid::<M>(),
+        guid = token,
         tool = GENERATION_TOOL,
     );
     html.push_str(d.documentation_html);
@@ -503,10 +535,11 @@ pub fn documentation_html<M: Model>() -> String {
             "\n<h2>{title}</h2>\n<table>\n<tr><th>name</th><th>value reference</th><th>type</th>\
              <th>variability</th><th>unit</th><th>start</th><th>description</th></tr>\n"
         );
-        for v in d
+        for (i, v) in d
             .variables
             .iter()
-            .filter(|v| causalities.contains(&v.causality))
+            .enumerate()
+            .filter(|(_, v)| causalities.contains(&v.causality))
         {
             let unit = match v.value {
                 Value::Real { unit, .. } => unit.unwrap_or(""),
@@ -519,10 +552,10 @@ pub fn documentation_html<M: Model>() -> String {
             };
             let _ = writeln!(
                 html,
-                "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
                 escape(v.name),
-                v.value_reference,
-                v.value.base_type(),
+                value_reference(i),
+                type_name(&v.value),
                 variability_name(v.variability),
                 escape(unit),
                 escape(&start),
@@ -543,7 +576,8 @@ pub fn documentation_html<M: Model>() -> String {
             me.number_of_event_indicators
         );
         for (i, state) in me.states.iter().enumerate() {
-            let variable = d.variables.iter().find(|v| v.name == state.variable);
+            let position = d.variables.iter().position(|v| v.name == state.variable);
+            let variable = position.map(|i| &d.variables[i]);
             let dependencies: Vec<String> = state
                 .derivative_depends_on
                 .iter()
@@ -554,7 +588,7 @@ pub fn documentation_html<M: Model>() -> String {
                 "<tr><td><code>{}</code></td><td>{}</td><td><code>der({})</code></td><td>{}</td>\
                  <td>{}</td><td>{}</td><td>{}</td></tr>",
                 escape(state.variable),
-                variable.map_or(String::new(), |v| v.value_reference.to_string()),
+                position.map_or(String::new(), |i| value_reference(i).to_string()),
                 escape(state.variable),
                 d.derivative_value_reference(i),
                 state.nominal,
