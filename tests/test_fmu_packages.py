@@ -81,4 +81,12 @@ def test_pid_ships_its_presets_and_declares_its_feedthrough(pid_fmu, fisc_fmu):
 
 def test_plant_outputs_have_no_feedthrough(ce150_fmu):
     md = read_model_description(ce150_fmu)
-    assert all(output.dependencies == [] for output in md.outputs)
+    inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+    # Each output depends on one state (itself, or x[1] for psi and x[5] for phi), on no input.
+    for output in md.outputs:
+        assert len(output.dependencies) == 1 and not {d.name for d in output.dependencies} & inputs
+        assert output.dependenciesKind == ["constant"]
+    states = {u.variable.derivative.name for u in md.derivatives}
+    depends = {o.variable.name: o.dependencies[0].name for o in md.outputs}
+    assert depends["psi"] == "x[1]" and depends["phi"] == "x[5]"
+    assert all(depends[s] == s for s in states)

@@ -34,6 +34,9 @@ pub struct FmuDeclaration<M: 'static> {
     /// Model Exchange beside Co-Simulation, when the model has continuous states to offer;
     /// `None`: a Co-Simulation-only FMU.
     pub model_exchange: Option<ModelExchangeDeclaration>,
+    /// The model implements [`Model::directional_derivative`](crate::Model::directional_derivative):
+    /// `providesDirectionalDerivative="true"` for both interfaces, and the C functions answer.
+    pub provides_directional_derivative: bool,
 }
 
 /// A model's continuous states, declared once. From this the layer derives the Model Exchange
@@ -48,6 +51,52 @@ pub struct ModelExchangeDeclaration {
     pub states: &'static [ContinuousState],
     /// The length of [`Model::event_indicators`](crate::Model::event_indicators)' output.
     pub number_of_event_indicators: u32,
+    /// The outputs that depend on continuous states (under Model Exchange the states are knowns
+    /// of `<ModelStructure><Outputs>`, beside the inputs of [`Variable::depends_on`]). An output
+    /// listed nowhere here depends on no state.
+    pub output_state_dependencies: &'static [OutputStateDependencies],
+}
+
+/// What one output depends on among the continuous states.
+#[derive(Clone, Copy)]
+pub struct OutputStateDependencies {
+    /// The output variable.
+    pub output: &'static str,
+    /// The state variables it depends on.
+    pub states: &'static [&'static str],
+    /// How it depends on each of `states` (same length), or empty: no structure declared.
+    pub kinds: &'static [DependencyKind],
+}
+
+/// How an unknown depends on a known: FMI's `dependenciesKind` (FMI 2.0.4, section 2.2.8). A
+/// kind other than `Dependent` promises that the unknown is linear in the known with a
+/// coefficient that is a constant, or changes only with fixed or tunable parameters, or in
+/// event mode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DependencyKind {
+    /// No particular structure: `f(v)`.
+    Dependent,
+    /// `c * v`, `c` a constant.
+    Constant,
+    /// `c * v`, `c` changes only with fixed parameters.
+    Fixed,
+    /// `c * v`, `c` changes only with tunable parameters.
+    Tunable,
+    /// `c * v`, `c` changes only at events.
+    Discrete,
+}
+
+impl DependencyKind {
+    /// The attribute's word.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Dependent => "dependent",
+            Self::Constant => "constant",
+            Self::Fixed => "fixed",
+            Self::Tunable => "tunable",
+            Self::Discrete => "discrete",
+        }
+    }
 }
 
 /// One continuous state.
@@ -55,8 +104,11 @@ pub struct ModelExchangeDeclaration {
 pub struct ContinuousState {
     /// The declared Real variable that holds the state (with a getter and a setter).
     pub variable: &'static str,
-    /// The variables (states, inputs, parameters) its derivative depends on.
+    /// The variables (states and inputs) its derivative depends on.
     pub derivative_depends_on: &'static [&'static str],
+    /// How the derivative depends on each of `derivative_depends_on` (same length), or empty:
+    /// no structure declared (`dependenciesKind` is left out).
+    pub derivative_dependencies_kind: &'static [DependencyKind],
     /// Its nominal magnitude (FMI's `nominal`; the importer scales its absolute tolerance by it).
     pub nominal: f64,
 }

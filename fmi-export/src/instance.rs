@@ -29,6 +29,7 @@ use crate::model::Model;
 use crate::snapshot::{STOP_TOLERANCE, Snapshot};
 use crate::state_machine::{MachineState, Standard};
 
+mod directional;
 mod model_exchange;
 
 /// The longest batch of value references one get or set call may pass: about a million (each
@@ -265,8 +266,11 @@ pub struct Instance<M: Model> {
     model_exchange: bool,
     /// Model Exchange: the getter and setter of each declared continuous state, in order.
     states: Vec<(RealGetter<M>, RealSetter<M>)>,
-    /// Model Exchange: room for the derivatives, for `fmi2GetReal` of a `der(...)` variable.
+    /// Model Exchange: room for the derivatives, for `fmi2GetReal` of a `der(...)` variable
+    /// (and for the directional derivatives of the state derivatives).
     derivatives: Vec<f64>,
+    /// What `get_directional_derivative` resolves the knowns with.
+    directional: directional::DirectionalTables<M>,
 }
 
 impl<M: Model> Instance<M> {
@@ -358,6 +362,7 @@ impl<M: Model> Instance<M> {
             interface,
             model_exchange: interface.model_exchange,
             states,
+            directional: directional::DirectionalTables::build(declaration),
         }
     }
 

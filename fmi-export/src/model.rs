@@ -83,6 +83,29 @@ pub trait Model: Clone + Send + Sized + 'static {
         Ok(())
     }
 
+    // ---- Directional derivatives (used only when the declaration says it provides them) ----
+
+    /// One directional derivative (forward mode, FMI 2.0.4 section 2.1.9): the partial
+    /// derivatives of the state derivatives and the Real outputs with respect to the continuous
+    /// states and the Real inputs, at the current point (`self`, after `compute_outputs`), times
+    /// a direction.
+    ///
+    /// `direction` is a copy of the model in which the export layer has set, through the
+    /// declaration's setters, every continuous state and every Real input to its component of
+    /// the direction (0 for those the host did not seed; under Co-Simulation every state is 0).
+    /// The model writes into `direction`'s output fields the directional derivatives of its
+    /// outputs (what the outputs' getters read from `direction` is taken as the result), and
+    /// into `dx` those of the state derivatives, in the declared order. `dx` has the length of
+    /// the declared states, or is empty when no state derivative is asked (Co-Simulation).
+    /// The derivatives must be exact (analytic or automatic differentiation of the same code,
+    /// never finite differences); at a point where the model switches (a saturation, a rule
+    /// breakpoint) they are those of the branch the model evaluates there. Must not allocate.
+    /// Default: not provided (the declaration's flag is false).
+    fn directional_derivative(&self, direction: &mut Self, dx: &mut [f64]) -> Result<(), String> {
+        let _ = (direction, dx);
+        Err("this model provides no directional derivatives".to_string())
+    }
+
     /// Whether the model, as parametrized, can run under Model Exchange: called at
     /// `fmi2ExitInitializationMode` of a Model Exchange instance (an `Err` refuses it), e.g. for
     /// a law that is discontinuous in the state.

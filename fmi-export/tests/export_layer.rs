@@ -398,7 +398,17 @@ fn fmu_state_gives_bit_identical_continuations() {
 fn optional_functions_answer_error_and_status_getters_discard() {
     let c = initialized(None);
     assert_eq!(
-        unsafe { ffi::get_directional_derivative::<M>(c) },
+        unsafe {
+            ffi::get_directional_derivative::<M>(
+                c,
+                std::ptr::null(),
+                0,
+                std::ptr::null(),
+                0,
+                std::ptr::null(),
+                std::ptr::null_mut(),
+            )
+        },
         fmi2Status::Error
     );
     assert_eq!(unsafe { ffi::reset::<M>(c) }, fmi2Status::OK);

@@ -59,6 +59,7 @@ static WIDE: FmuDeclaration<Wide> = FmuDeclaration {
     },
     documentation_html: "<p>wide</p>",
     model_exchange: None,
+    provides_directional_derivative: false,
 };
 
 impl Model for Wide {
@@ -202,7 +203,15 @@ fn every_call<M: Model>(c: fmi2Component) -> Vec<(&'static str, fmi2Status)> {
             ("fmi2FreeFMUstate", ffi::free_fmu_state::<M>(c, &mut state)),
             (
                 "fmi2GetDirectionalDerivative",
-                ffi::get_directional_derivative::<M>(c),
+                ffi::get_directional_derivative::<M>(
+                    c,
+                    std::ptr::null(),
+                    0,
+                    std::ptr::null(),
+                    0,
+                    std::ptr::null(),
+                    std::ptr::null_mut(),
+                ),
             ),
             (
                 "fmi2SetRealInputDerivatives",

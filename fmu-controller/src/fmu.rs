@@ -13,10 +13,11 @@
 //! model), `adapt_full_matrix`, `velocity_reference` and the nominal plant parameters (they fix
 //! `B` and `Ahat(0)`) are **fixed**.
 
+use fmi_export::DependencyKind::{self, Constant, Fixed};
 use fmi_export::{
     Causality, ContinuousState, DefaultExperimentDeclaration, EnumerationDeclaration,
-    FmuDeclaration, Model, ModelExchangeDeclaration, StateReader, StateWriter, UnitDeclaration,
-    Value, Variability, Variable, VariableValue,
+    FmuDeclaration, Model, ModelExchangeDeclaration, OutputStateDependencies, StateReader,
+    StateWriter, UnitDeclaration, Value, Variability, Variable, VariableValue,
 };
 use nalgebra::SMatrix;
 
@@ -648,7 +649,9 @@ static DECLARATION: FmuDeclaration<FiscFmu> = FmuDeclaration {
     model_exchange: Some(ModelExchangeDeclaration {
         states: &STATES,
         number_of_event_indicators: 0,
+        output_state_dependencies: &OUTPUT_STATE_DEPENDENCIES,
     }),
+    provides_directional_derivative: false,
 };
 
 /// `a` then `b`, in a `const` (`C` must be `A + B`: anything else does not compile).
@@ -855,6 +858,7 @@ const fn continuous_states<const N: usize>(
     let mut out = [ContinuousState {
         variable: "",
         derivative_depends_on: &[],
+        derivative_dependencies_kind: &[],
         nominal: 1.0,
     }; N];
     let mut k = 0;
@@ -871,6 +875,67 @@ static STATES: [ContinuousState; ControllerState::LEN] = concat(
     continuous_states(&HS_STATES, &HS_DEPENDENCIES),
     continuous_states(&VS_STATES, &VS_DEPENDENCIES),
 );
+
+/// The names of the internal states `states[k]` for `k` in the half-open `ranges`, in order
+/// (`D` must be the ranges' total length).
+const fn pick<const N: usize, const D: usize>(
+    states: &[Variable<FiscFmu>; N],
+    ranges: &[(usize, usize)],
+) -> [&'static str; D] {
+    let mut out = [""; D];
+    let mut n = 0;
+    let mut r = 0;
+    while r < ranges.len() {
+        let mut k = ranges[r].0;
+        while k < ranges[r].1 {
+            out[n] = states[k].name;
+            n += 1;
+            k += 1;
+        }
+        r += 1;
+    }
+    assert!(n == D, "pick: D must be the ranges' total length");
+    out
+}
+
+/// The internal states the law's outputs read (under Model Exchange the states are knowns of
+/// `<Outputs>`): `u` depends on `z` (through sigma) and on every entry of `Ahat` (through the
+/// drift `alpha1 . Ahat (E + Xd)`), never on `Xhat`; `sigma` and `ufs` on `z` alone.
+static HS_LAW_STATES: [&str; 4 + 16] = pick(&HS_STATES, &[(0, 4), (8, 24)]);
+static VS_LAW_STATES: [&str; 5 + 25] = pick(&VS_STATES, &[(0, 5), (10, 35)]);
+static HS_SURFACE_STATES: [&str; 4] = pick(&HS_STATES, &[(0, 4)]);
+static VS_SURFACE_STATES: [&str; 5] = pick(&VS_STATES, &[(0, 5)]);
+
+/// What each output depends on among the 59 internal states (`tests/directional_derivatives.rs`
+/// checks it against the nonzeros of the exact Jacobian). `sigma = alpha1 . E + alpha2 . z`
+/// is linear in `z` with the fixed `alpha2`; the `a_*` outputs are entries of `Ahat`.
+static OUTPUT_STATE_DEPENDENCIES: [OutputStateDependencies; 13] = [
+    on_states("u1", &HS_LAW_STATES, &[]),
+    on_states("u2", &VS_LAW_STATES, &[]),
+    on_states("sigma_h", &HS_SURFACE_STATES, &[Fixed; 4]),
+    on_states("sigma_v", &VS_SURFACE_STATES, &[Fixed; 5]),
+    on_states("ufs_h", &HS_SURFACE_STATES, &[]),
+    on_states("ufs_v", &VS_SURFACE_STATES, &[]),
+    on_states("a_h21", &["Ahat_h[2,1]"], &[Constant]),
+    on_states("a_h22", &["Ahat_h[2,2]"], &[Constant]),
+    on_states("a_h23", &["Ahat_h[2,3]"], &[Constant]),
+    on_states("a_v22", &["Ahat_v[2,2]"], &[Constant]),
+    on_states("a_v23", &["Ahat_v[2,3]"], &[Constant]),
+    on_states("a_v25", &["Ahat_v[2,5]"], &[Constant]),
+    on_states("a_v55", &["Ahat_v[5,5]"], &[Constant]),
+];
+
+const fn on_states(
+    output: &'static str,
+    states: &'static [&'static str],
+    kinds: &'static [DependencyKind],
+) -> OutputStateDependencies {
+    OutputStateDependencies {
+        output,
+        states,
+        kinds,
+    }
+}
 
 /// The model-specific part of `documentation/index.html`.
 const DOCUMENTATION_HTML: &str = r#"<h2>FISC: decentralized fuzzy-integral-sliding controller</h2>

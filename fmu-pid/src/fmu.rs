@@ -358,6 +358,7 @@ static DECLARATION: FmuDeclaration<PidFmu> = FmuDeclaration {
     },
     documentation_html: DOCUMENTATION_HTML,
     model_exchange: None,
+    provides_directional_derivative: false,
 };
 
 /// The model-specific part of `documentation/index.html`.

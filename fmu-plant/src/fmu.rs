@@ -30,10 +30,11 @@
 //! `ceil(h / max_step)` equal sub-steps ([`crate::model::integrate`]), on a copy of the state that
 //! is committed only if every state is finite at the end.
 
+use fmi_export::DependencyKind::{self, Constant, Dependent, Fixed};
 use fmi_export::{
     Causality, ContinuousState, DefaultExperimentDeclaration, FmuDeclaration, Initial, Model,
-    ModelExchangeDeclaration, StateReader, StateWriter, UnitDeclaration, Value, Variability,
-    Variable,
+    ModelExchangeDeclaration, OutputStateDependencies, StateReader, StateWriter, UnitDeclaration,
+    Value, Variability, Variable,
 };
 
 use crate::model::{Ce150Inputs, Ce150Parameters, STATE_DIM, State, derivatives, integrate};
@@ -493,32 +494,73 @@ pub static CE150_DECLARATION: FmuDeclaration<Ce150Fmu> = FmuDeclaration {
     model_exchange: Some(ModelExchangeDeclaration {
         states: &STATES,
         number_of_event_indicators: 0,
+        output_state_dependencies: &OUTPUT_STATE_DEPENDENCIES,
     }),
+    provides_directional_derivative: false,
 };
 
 /// The nine states of (4.1) for Model Exchange, with what each derivative depends on (states and
-/// inputs, read off [`crate::model::derivatives`]). No event indicators: the clipping of the
-/// commands is continuous, and nothing else switches.
+/// inputs, read off [`crate::model::derivatives`]) and how: `Constant` and `Fixed` where the
+/// derivative is linear in that known with a constant or fixed-parameter coefficient
+/// (`dx1 = x2`, `(x4 - x3)/T1`, ...), `Dependent` where it is not (the sines, the squares, the
+/// clipped commands). No event indicators: the clipping of the commands is continuous, and
+/// nothing else switches. `tests/directional_derivatives.rs` checks the list against the
+/// nonzeros of the exact Jacobian, and each `Constant`/`Fixed` entry against its value at
+/// several points.
 static STATES: [ContinuousState; STATE_DIM] = [
-    state("x[1]", &["x[2]"]),
-    state("x[2]", &["x[1]", "x[2]", "x[3]", "x[6]", "u1", "d_psi"]),
-    state("x[3]", &["x[3]", "x[4]"]),
-    state("x[4]", &["x[4]", "u1"]),
-    state("x[5]", &["x[6]"]),
-    state("x[6]", &["x[6]", "x[7]", "x[9]", "u1", "d_phi"]),
-    state("x[7]", &["x[7]", "x[8]"]),
-    state("x[8]", &["x[8]", "u2"]),
-    state("x[9]", &["x[9]", "u1"]),
+    state("x[1]", &["x[2]"], &[Constant]),
+    state(
+        "x[2]",
+        &["x[1]", "x[2]", "x[3]", "x[6]", "u1", "d_psi"],
+        &[Dependent, Fixed, Dependent, Dependent, Dependent, Constant],
+    ),
+    state("x[3]", &["x[3]", "x[4]"], &[Fixed, Fixed]),
+    state("x[4]", &["x[4]", "u1"], &[Fixed, Dependent]),
+    state("x[5]", &["x[6]"], &[Constant]),
+    state(
+        "x[6]",
+        &["x[6]", "x[7]", "x[9]", "u1", "d_phi"],
+        &[Fixed, Dependent, Fixed, Dependent, Constant],
+    ),
+    state("x[7]", &["x[7]", "x[8]"], &[Fixed, Fixed]),
+    state("x[8]", &["x[8]", "u2"], &[Fixed, Dependent]),
+    state("x[9]", &["x[9]", "u1"], &[Fixed, Dependent]),
 ];
 
 const fn state(
     variable: &'static str,
     derivative_depends_on: &'static [&'static str],
+    derivative_dependencies_kind: &'static [DependencyKind],
 ) -> ContinuousState {
     ContinuousState {
         variable,
         derivative_depends_on,
+        derivative_dependencies_kind,
         nominal: 1.0,
+    }
+}
+
+/// Under Model Exchange the outputs are functions of the states (knowns there): each `x[i]` is
+/// state i itself, `psi` and `phi` copy `x[1]` and `x[5]`; each a unit row, `Constant`.
+static OUTPUT_STATE_DEPENDENCIES: [OutputStateDependencies; STATE_DIM + 2] = [
+    copy("x[1]", &["x[1]"]),
+    copy("x[2]", &["x[2]"]),
+    copy("x[3]", &["x[3]"]),
+    copy("x[4]", &["x[4]"]),
+    copy("x[5]", &["x[5]"]),
+    copy("x[6]", &["x[6]"]),
+    copy("x[7]", &["x[7]"]),
+    copy("x[8]", &["x[8]"]),
+    copy("x[9]", &["x[9]"]),
+    copy("psi", &["x[1]"]),
+    copy("phi", &["x[5]"]),
+];
+
+const fn copy(output: &'static str, states: &'static [&'static str]) -> OutputStateDependencies {
+    OutputStateDependencies {
+        output,
+        states,
+        kinds: &[Constant],
     }
 }
 

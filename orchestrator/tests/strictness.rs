@@ -126,8 +126,8 @@ const PATTERNS: &[Pattern] = &[
         fmu: "CE150.fmu",
         edit: |xml| {
             xml.replacen(
-                "<Unknown index=\"34\" dependencies=\"2\"/>",
-                "<Unknown index=\"34\" dependencies=\"2 16\"/>",
+                "<Unknown index=\"34\" dependencies=\"2\" dependenciesKind=\"constant\"/>",
+                "<Unknown index=\"34\" dependencies=\"2 16\" dependenciesKind=\"constant dependent\"/>",
                 1,
             )
         },
@@ -271,8 +271,8 @@ fn errors_are_still_refused_unless_no_check() {
     // parameter).
     let fmu = edited(&ce150, &dir.path().join("broken.fmu"), |xml| {
         xml.replacen(
-            "<Unknown index=\"34\" dependencies=\"2\"/>",
-            "<Unknown index=\"34\" dependencies=\"2 16 99\"/>",
+            "<Unknown index=\"34\" dependencies=\"2\" dependenciesKind=\"constant\"/>",
+            "<Unknown index=\"34\" dependencies=\"2 16 99\" dependenciesKind=\"constant dependent dependent\"/>",
             1,
         )
     });

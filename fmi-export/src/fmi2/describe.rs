@@ -5,7 +5,9 @@
 
 use model_description as md;
 
-use crate::declaration::{Causality, FmuDeclaration, Initial, Value, Variability, Variable};
+use crate::declaration::{
+    Causality, DependencyKind, FmuDeclaration, Initial, Value, Variability, Variable,
+};
 use crate::instance::effective_initial;
 use crate::logging::CATEGORIES;
 use crate::model::Model;
@@ -117,15 +119,80 @@ fn fingerprint<M: Model>() -> String {
         for state in me.states {
             let _ = writeln!(
                 text,
-                "state|{}|{}|{}",
+                "state|{}|{}|{}|{}",
                 state.variable,
                 state.derivative_depends_on.join(","),
-                state.nominal
+                state.nominal,
+                kinds_text(state.derivative_dependencies_kind)
             );
         }
         let _ = writeln!(text, "indicators|{}", me.number_of_event_indicators);
+        for output in me.output_state_dependencies {
+            let _ = writeln!(
+                text,
+                "output-states|{}|{}|{}",
+                output.output,
+                output.states.join(","),
+                kinds_text(output.kinds)
+            );
+        }
+    }
+    if d.provides_directional_derivative {
+        let _ = writeln!(text, "directional-derivatives");
     }
     text
+}
+
+fn kinds_text(kinds: &[DependencyKind]) -> String {
+    kinds
+        .iter()
+        .map(|k| k.as_str())
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// One `<Unknown>`'s `dependencies` and `dependenciesKind`: the indices of `names` sorted, with
+/// their kinds when every one has a declared kind (`kinds` parallel to `names`, or `None`).
+fn unknown_dependencies<M>(
+    d: &FmuDeclaration<M>,
+    names: &[(&str, Option<DependencyKind>)],
+    what: &str,
+) -> Result<(Vec<u32>, Option<Vec<String>>), String> {
+    let mut indexed = Vec::with_capacity(names.len());
+    for &(name, kind) in names {
+        let index = index_of(d, name)
+            .ok_or_else(|| format!("{what} depends on \"{name}\", which is not a variable"))?;
+        indexed.push((index, kind));
+    }
+    indexed.sort_unstable_by_key(|&(index, _)| index);
+    indexed.dedup_by_key(|&mut (index, _)| index);
+    let kinds: Option<Vec<String>> = indexed
+        .iter()
+        .map(|&(_, kind)| kind.map(|k| k.as_str().to_string()))
+        .collect();
+    // No attribute for an empty list: "no structure" says nothing there.
+    let kinds = kinds.filter(|k| !k.is_empty());
+    Ok((indexed.into_iter().map(|(index, _)| index).collect(), kinds))
+}
+
+/// `names` with the kinds of a declaration's parallel list (empty: none declared).
+fn with_kinds<'a>(
+    names: &'a [&'a str],
+    kinds: &'a [DependencyKind],
+    what: &str,
+) -> Result<Vec<(&'a str, Option<DependencyKind>)>, String> {
+    if !kinds.is_empty() && kinds.len() != names.len() {
+        return Err(format!(
+            "{what} declares {} dependencies but {} kinds",
+            names.len(),
+            kinds.len()
+        ));
+    }
+    Ok(names
+        .iter()
+        .enumerate()
+        .map(|(i, &name)| (name, kinds.get(i).copied()))
+        .collect())
 }
 
 /// The FMU's GUID: a hash of its interface, formatted as a UUID. Deterministic, and new exactly
@@ -231,16 +298,13 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
                 }
                 _ => return Err(format!("the state \"{}\" is not a Real", state.variable)),
             }
-            let mut dependencies = Vec::with_capacity(state.derivative_depends_on.len());
-            for name in state.derivative_depends_on {
-                dependencies.push(index_of(d, name).ok_or_else(|| {
-                    format!(
-                        "der({}) depends on \"{name}\", which is not a variable",
-                        state.variable
-                    )
-                })?);
-            }
-            dependencies.sort_unstable();
+            let what = format!("der({})", state.variable);
+            let names = with_kinds(
+                state.derivative_depends_on,
+                state.derivative_dependencies_kind,
+                &what,
+            )?;
+            let (dependencies, dependencies_kind) = unknown_dependencies(d, &names, &what)?;
             model_variables.push(md::ScalarVariable {
                 name: format!("der({})", state.variable),
                 value_reference: d.derivative_value_reference(i),
@@ -265,7 +329,7 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
             derivatives.push(md::Unknown {
                 index: model_variables.len() as u32,
                 dependencies: Some(dependencies),
-                dependencies_kind: None,
+                dependencies_kind,
             });
         }
     }
@@ -275,20 +339,25 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
     for (i, v) in d.variables.iter().enumerate() {
         let index = i as u32 + 1;
         if v.causality == Causality::Output {
-            let mut dependencies = Vec::with_capacity(v.depends_on.len());
-            for name in v.depends_on {
-                dependencies.push(index_of(d, name).ok_or_else(|| {
-                    format!(
-                        "output {} depends on \"{name}\", which is not a variable",
-                        v.name
-                    )
-                })?);
+            // The inputs it depends on (direct feedthrough; no declared kind), and under Model
+            // Exchange the states.
+            let mut names: Vec<(&str, Option<DependencyKind>)> =
+                v.depends_on.iter().map(|&name| (name, None)).collect();
+            let on_states = d
+                .model_exchange
+                .iter()
+                .flat_map(|me| me.output_state_dependencies)
+                .filter(|o| o.output == v.name);
+            for output in on_states {
+                let what = format!("output {}", v.name);
+                names.extend(with_kinds(output.states, output.kinds, &what)?);
             }
-            dependencies.sort_unstable();
+            let what = format!("output {}", v.name);
+            let (dependencies, dependencies_kind) = unknown_dependencies(d, &names, &what)?;
             outputs.push(md::Unknown {
                 index,
                 dependencies: Some(dependencies),
-                dependencies_kind: None,
+                dependencies_kind,
             });
         }
         let calculated = matches!(
@@ -365,7 +434,7 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
             can_not_use_memory_management_functions: true,
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,
-            provides_directional_derivative: false,
+            provides_directional_derivative: d.provides_directional_derivative,
             source_files: Vec::new(),
         }),
         has_model_exchange: d.model_exchange.is_some(),
@@ -379,7 +448,7 @@ pub fn model_description<M: Model>() -> Result<md::ModelDescription, String> {
             can_not_use_memory_management_functions: true,
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,
-            provides_directional_derivative: false,
+            provides_directional_derivative: d.provides_directional_derivative,
         }),
         unit_definitions: d
             .units
@@ -587,9 +656,17 @@ pub fn documentation_html<M: Model>() -> String {
         "\n<h2>Default experiment</h2>\n<p>{} s to {} s, communication step {} s.</p>\n\
          <h2>Capabilities</h2>\n<ul><li>variable communication step sizes</li>\
          <li>get/set and serialize/deserialize FMU state</li>\
-         <li>no directional derivatives, no input interpolation, no output derivatives</li></ul>\n\
+         <li>{directional}</li>\
+         <li>no input interpolation, no output derivatives</li></ul>\n\
          </body>\n</html>\n",
-        x.start_time, x.stop_time, x.step_size
+        x.start_time,
+        x.stop_time,
+        x.step_size,
+        directional = if d.provides_directional_derivative {
+            "exact directional derivatives (fmi2GetDirectionalDerivative)"
+        } else {
+            "no directional derivatives"
+        },
     );
     html
 }

@@ -595,14 +595,33 @@ pub unsafe fn deserialize_fmu_state<M: Model>(
 // ---- optional functions this export layer does not provide ------------------------------------
 
 /// # Safety
-/// `c` is NULL or a live component (see [`handle_of`]).
-pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
+/// `c` is NULL or a live component (see [`handle_of`]); every other pointer is NULL or valid for
+/// what the call announces (the FMI 2.0 contract).
+pub unsafe fn get_directional_derivative<M: Model>(
+    c: fmi2Component,
+    unknowns: *const fmi2ValueReference,
+    n_unknowns: usize,
+    knowns: *const fmi2ValueReference,
+    n_knowns: usize,
+    dv_known: *const fmi2Real,
+    dv_unknown: *mut fmi2Real,
+) -> fmi2Status {
     // SAFETY: `c` is NULL or a live component, per this function's contract.
     let handle = unsafe { handle_of::<M>(c, Standard::Fmi2) };
-    guard(handle, Call::GetDirectionalDerivative, |_| {
-        Err(CallError::error(
-            "not provided (providesDirectionalDerivative=\"false\" in the modelDescription)",
-        ))
+    guard(handle, Call::GetDirectionalDerivative, |h| {
+        h.check_batch_size(BaseType::Real, n_unknowns)?;
+        h.check_batch_size(BaseType::Real, n_knowns)?;
+        // SAFETY: the host promises n_unknowns elements behind `unknowns` and `dvUnknown`, and
+        // n_knowns behind `knowns` and `dvKnown` (both bounded above; NULL is refused).
+        let (unknowns, knowns, dv_known, dv_unknown) = unsafe {
+            (
+                slice_in(unknowns, n_unknowns, "vUnknown_ref")?,
+                slice_in(knowns, n_knowns, "vKnown_ref")?,
+                slice_in(dv_known, n_knowns, "dvKnown")?,
+                slice_out(dv_unknown, n_unknowns, "dvUnknown")?,
+            )
+        };
+        h.get_directional_derivative(unknowns, knowns, dv_known, dv_unknown)
     })
 }
 

@@ -177,6 +177,7 @@ static DECLARATION: FmuDeclaration<Lag> = FmuDeclaration {
     },
     documentation_html: "<p>lag</p>",
     model_exchange: None,
+    provides_directional_derivative: false,
 };
 
 impl Model for Lag {
