@@ -30,6 +30,7 @@
 //! `ceil(h / max_step)` equal sub-steps ([`crate::model::integrate`]), on a copy of the state that
 //! is committed only if every state is finite at the end.
 
+use dual::Dual;
 use fmi_export::DependencyKind::{self, Constant, Dependent, Fixed};
 use fmi_export::{
     Causality, ContinuousState, DefaultExperimentDeclaration, FmuDeclaration, Initial, Model,
@@ -496,7 +497,8 @@ pub static CE150_DECLARATION: FmuDeclaration<Ce150Fmu> = FmuDeclaration {
         number_of_event_indicators: 0,
         output_state_dependencies: &OUTPUT_STATE_DEPENDENCIES,
     }),
-    provides_directional_derivative: false,
+    // Forward-mode differentiation of the same (4.1): `Model::directional_derivative` below.
+    provides_directional_derivative: true,
 };
 
 /// The nine states of (4.1) for Model Exchange, with what each derivative depends on (states and
@@ -622,6 +624,37 @@ impl Model for Ce150Fmu {
             ));
         }
         dx.copy_from_slice(&rates);
+        Ok(())
+    }
+
+    /// Forward-mode differentiation of (4.1): the same [`derivatives`] on dual numbers, with the
+    /// states and inputs of `direction` as their derivative parts. The outputs are states
+    /// (`x[i]`, and `psi`, `phi` copy `x[1]`, `x[5]`), so their directional derivatives are
+    /// the direction's states, already in `direction`: nothing to write there. At a bound of
+    /// the actuator range the clipped command's derivative is 0 (the branch taken).
+    fn directional_derivative(&self, direction: &mut Self, dx: &mut [f64]) -> Result<(), String> {
+        if dx.is_empty() {
+            return Ok(());
+        }
+        let x: [Dual; STATE_DIM] = std::array::from_fn(|k| Dual::new(self.x[k], direction.x[k]));
+        let (i, d) = (&self.inputs, &direction.inputs);
+        let rates = derivatives(
+            &self.params,
+            &x,
+            Dual::new(i.u1, d.u1),
+            Dual::new(i.u2, d.u2),
+            Dual::new(i.d_psi, d.d_psi),
+            Dual::new(i.d_phi, d.d_phi),
+        );
+        if dx.len() != rates.len() {
+            return Err(format!(
+                "{} derivatives asked, the CE150 has 9 states",
+                dx.len()
+            ));
+        }
+        for (slot, rate) in dx.iter_mut().zip(rates) {
+            *slot = rate.derivative;
+        }
         Ok(())
     }
 

@@ -52,6 +52,8 @@
 //! (provided the gyroscopic term vanishes, i.e. phi is at rest), so psi can only be held in about
 //! `[-0.07, pi/2]` rad, and for `u1` above about 0.589 MU there is no equilibrium at all.
 
+use dual::Scalar;
+
 /// Number of states.
 pub const STATE_DIM: usize = 9;
 
@@ -223,12 +225,14 @@ pub struct Ce150Inputs {
 ///
 /// Written with comparisons rather than `f64::clamp` so that it cannot panic (clamp asserts
 /// `min <= max`) and so that a NaN command stays NaN: it then poisons the state and the step
-/// reports it, instead of being silently clipped to a bound.
-pub fn clip_actuator(u: f64, u_min: f64, u_max: f64) -> f64 {
-    if u < u_min {
-        u_min
-    } else if u > u_max {
-        u_max
+/// reports it, instead of being silently clipped to a bound. Generic over the scalar (forward
+/// differentiation, [`dual`]): at a bound the command's derivative is 0, inside it is 1, and
+/// exactly at a bound (where the model passes `u` on) it is 1: the branch evaluated.
+pub fn clip_actuator<S: Scalar>(u: S, u_min: f64, u_max: f64) -> S {
+    if u.value() < u_min {
+        S::constant(u_min)
+    } else if u.value() > u_max {
+        S::constant(u_max)
     } else {
         u
     }
@@ -239,37 +243,42 @@ pub fn clip_actuator(u: f64, u_min: f64, u_max: f64) -> f64 {
 ///
 /// `u1` and `u2` are clipped to `[u_min, u_max]` first; every use of `u1` (motor lag, gyroscopic
 /// term, reaction torque) sees the clipped value.
-pub fn derivatives(
+///
+/// Generic over the scalar: on `f64` it is the model (the same operations in the same order as
+/// ever; constants multiply from the right, which is the same product), on [`dual::Dual`] it
+/// gives the directional derivative of the right-hand side with respect to the states and
+/// inputs (the parameters are constants).
+pub fn derivatives<S: Scalar>(
     params: &Ce150Parameters,
-    x: &State,
-    u1: f64,
-    u2: f64,
-    d_psi: f64,
-    d_phi: f64,
-) -> State {
+    x: &[S; STATE_DIM],
+    u1: S,
+    u2: S,
+    d_psi: S,
+    d_phi: S,
+) -> [S; STATE_DIM] {
     let p = params;
     let u1 = clip_actuator(u1, p.u_min, p.u_max);
     let u2 = clip_actuator(u2, p.u_min, p.u_max);
     let [x1, x2, x3, x4, _x5, x6, x7, x8, x9] = *x;
 
     // Elevation axis (HS): torques in N.m, divided by I_psi to rad/s^2.
-    let gravity_torque = p.tau_g * x1.sin();
-    let friction_torque_psi = p.b_psi * x2;
-    let main_rotor_torque = p.a1 * x3 * x3 + p.b1 * x3;
-    let gyroscopic_torque = p.k_gyro * x1.cos() * x6 * u1;
+    let gravity_torque = x1.sin() * p.tau_g;
+    let friction_torque_psi = x2 * p.b_psi;
+    let main_rotor_torque = x3 * p.a1 * x3 + x3 * p.b1;
+    let gyroscopic_torque = x1.cos() * p.k_gyro * x6 * u1;
     let dx2 = (-gravity_torque - friction_torque_psi + main_rotor_torque - gyroscopic_torque)
         / p.i_psi
         + d_psi;
 
     // Azimuth axis (VS): torques in N.m, divided by I_phi to rad/s^2.
-    let friction_torque_phi = p.b_phi * x6;
-    let tail_rotor_torque = p.a2 * x7 * x7 + p.b2 * x7;
-    let direct_reaction_torque = p.k_r * p.t_or / p.t_pr * u1;
+    let friction_torque_phi = x6 * p.b_phi;
+    let tail_rotor_torque = x7 * p.a2 * x7 + x7 * p.b2;
+    let direct_reaction_torque = u1 * (p.k_r * p.t_or / p.t_pr);
     let dx6 =
         (-friction_torque_phi + tail_rotor_torque - x9 - direct_reaction_torque) / p.i_phi + d_phi;
 
     // Lagged reaction torque (N.m/s).
-    let dx9 = -x9 / p.t_pr + (p.k_r / p.t_pr - p.k_r * p.t_or / (p.t_pr * p.t_pr)) * u1;
+    let dx9 = -x9 / p.t_pr + u1 * (p.k_r / p.t_pr - p.k_r * p.t_or / (p.t_pr * p.t_pr));
 
     [
         x2,

@@ -125,7 +125,7 @@ impl<M: Model> Instance<M> {
         let derivative = vr
             .checked_sub(first)
             .map(|i| i as usize)
-            .filter(|&i| i < self.derivatives.len());
+            .filter(|&i| i < self.declaration.state_count());
         match derivative {
             Some(i) if self.model_exchange => Ok(Unknown::Derivative(i)),
             Some(_) => Err(CallError::error(format!(
