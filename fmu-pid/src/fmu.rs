@@ -18,7 +18,9 @@ use fmi_export::{
     UnitDeclaration, Value, Variable, VariableValue,
 };
 
-use crate::law::{AxisPid, PidConfig, PidInputs, PidOutputs, PidState};
+use dual::{Dual, Scalar};
+
+use crate::law::{AxisEvaluation, AxisPid, PidConfig, PidInputs, PidOutputs, PidState};
 use crate::presets::preset;
 use crate::tuning::table2_tuning;
 
@@ -153,6 +155,40 @@ impl Model for PidFmu {
 
     fn compute_outputs(&mut self) {
         self.outputs = self.config.outputs(&self.state, &self.inputs);
+    }
+
+    /// Forward-mode differentiation of the same law (Co-Simulation: the outputs with respect
+    /// to the inputs, the integral states held): [`AxisPid::evaluate`] on dual numbers with
+    /// `direction`'s inputs as their derivative parts. At a limit the limited output's
+    /// derivative is 0 (the branch taken); the integral states `int_e_*` do not move with the
+    /// inputs within a communication point (the anti-windup switch acts on the step, not here).
+    fn directional_derivative(&self, direction: &mut Self, dx: &mut [f64]) -> Result<(), String> {
+        let _ = dx;
+        let (at, along) = (&self.inputs, &direction.inputs);
+        let dual = |value: f64, derivative: f64| Dual::new(value, derivative);
+        let tangent = |e: AxisEvaluation<Dual>| AxisEvaluation {
+            error: e.error.derivative,
+            raw: e.raw.derivative,
+            limited: e.limited.derivative,
+        };
+        let psi = self.config.psi.evaluate(
+            dual(at.psi.value, along.psi.value),
+            dual(at.x[0], along.x[0]),
+            dual(at.x[1], along.x[1]),
+            Dual::constant(self.state.psi),
+        );
+        let phi = self.config.phi.evaluate(
+            dual(at.phi.value, along.phi.value),
+            dual(at.x[4], along.x[4]),
+            dual(at.x[5], along.x[5]),
+            Dual::constant(self.state.phi),
+        );
+        direction.outputs = PidOutputs {
+            psi: tangent(psi),
+            phi: tangent(phi),
+        };
+        direction.state = PidState::default();
+        Ok(())
     }
 
     /// The law is time-invariant: `time` is not used. Steps with the outputs of the last
@@ -358,7 +394,8 @@ static DECLARATION: FmuDeclaration<PidFmu> = FmuDeclaration {
     },
     documentation_html: DOCUMENTATION_HTML,
     model_exchange: None,
-    provides_directional_derivative: false,
+    // Forward-mode differentiation of the same law: `Model::directional_derivative` above.
+    provides_directional_derivative: true,
 };
 
 /// The model-specific part of `documentation/index.html`.

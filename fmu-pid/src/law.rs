@@ -19,6 +19,8 @@
 
 /// A reference signal with its time derivatives, as the FISC's inputs carry it. The PID reads
 /// only the value: it has no reference feedforward and its derivative acts on the measurement.
+use dual::Scalar;
+
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Reference {
     /// `r` (rad).
@@ -54,11 +56,13 @@ impl PidInputs {
 }
 
 /// `value` limited to `[low, high]`; NaN stays NaN (unlike `f64::clamp`, this never panics).
-pub fn clip(value: f64, low: f64, high: f64) -> f64 {
-    if value < low {
-        low
-    } else if value > high {
-        high
+/// Generic over the scalar (forward differentiation, [`dual`]): the branch taken decides the
+/// derivative (0 at a limit, 1 inside and exactly at a limit, where `value` is passed on).
+pub fn clip<S: Scalar>(value: S, low: f64, high: f64) -> S {
+    if value.value() < low {
+        S::constant(low)
+    } else if value.value() > high {
+        S::constant(high)
     } else {
         value
     }
@@ -80,21 +84,31 @@ pub struct AxisPid {
 }
 
 /// What the law gives for one axis at one instant.
+/// (`S`: `f64`, or a dual number for the directional derivatives.)
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct AxisEvaluation {
+pub struct AxisEvaluation<S = f64> {
     /// `e = ref - angle` (rad).
-    pub error: f64,
+    pub error: S,
     /// `u_raw`, before the limits (MU).
-    pub raw: f64,
+    pub raw: S,
     /// `u = clip(u_raw, u_min, u_max)`, the output (MU).
-    pub limited: f64,
+    pub limited: S,
 }
 
 impl AxisPid {
     /// The law for a reference, the measured angle and rate, and the integral state `I`.
-    pub fn evaluate(&self, reference: f64, angle: f64, rate: f64, integral: f64) -> AxisEvaluation {
+    /// Generic over the scalar: on `f64` the law (the same operations as ever: the gains
+    /// multiply from the right, which is the same product), on [`dual::Dual`] its directional
+    /// derivative.
+    pub fn evaluate<S: Scalar>(
+        &self,
+        reference: S,
+        angle: S,
+        rate: S,
+        integral: S,
+    ) -> AxisEvaluation<S> {
         let error = reference - angle;
-        let raw = self.kp * (error + integral / self.ti) - self.kp * self.td * rate;
+        let raw = (error + integral / self.ti) * self.kp - rate * (self.kp * self.td);
         AxisEvaluation {
             error,
             raw,
