@@ -33,7 +33,11 @@ def test_archive_layout_and_documentation(fixture, identifier, request):
     assert md.coSimulation.modelIdentifier == identifier
     assert md.coSimulation.canHandleVariableCommunicationStepSize
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
-    assert not md.coSimulation.providesDirectionalDerivative
+    # Exact directional derivatives (forward-mode AD of the model code): the plant and the PID.
+    provides = identifier in ("CE150", "PID")
+    assert md.coSimulation.providesDirectionalDerivative == provides
+    if md.modelExchange is not None:
+        assert md.modelExchange.providesDirectionalDerivative == provides
     assert float(md.defaultExperiment.stopTime) == 50
     assert float(md.defaultExperiment.stepSize) == 0.001
     for variable in md.modelVariables:

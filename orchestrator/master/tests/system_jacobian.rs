@@ -97,9 +97,11 @@ fn central_differences(
     result
 }
 
-/// The CE150 alone (9 states; open inputs u1, u2, d_psi, d_phi; outputs x[1], x[5]): its
-/// Jacobian through the system path equals central differences of its right-hand side at an
-/// off-trim point, entry by entry, and the output x[1] has the unit row of the state x[1].
+/// The CE150 alone (9 states; open inputs u1, u2, d_psi, d_phi; outputs x[1], x[5], psi, phi):
+/// its Jacobian through the system path comes from the FMU's exact directional derivatives
+/// (it declares `providesDirectionalDerivative`) and equals central differences of its
+/// right-hand side at an off-trim point, entry by entry; the outputs x[1] and psi have the unit
+/// row of the state x[1].
 #[test]
 fn ce150_jacobian_matches_central_differences_at_an_off_trim_point() {
     let Some((_, fmus)) = packaged::packaged_system() else {
@@ -114,9 +116,8 @@ fn ce150_jacobian_matches_central_differences_at_an_off_trim_point() {
         .iter()
         .map(|name| OpenInput::find(&open.system, name).unwrap())
         .collect();
-    // (psi and phi are copies of x[1] and x[5] whose ModelStructure declares no dependency on
-    // the states, which under Model Exchange it must: issue 18 item 1 fixes the declaration.)
-    let outputs: Vec<(usize, usize)> = ["x[1]", "x[5]"]
+    // psi and phi copy x[1] and x[5]: their ModelStructure declares those states.
+    let outputs: Vec<(usize, usize)> = ["x[1]", "x[5]", "psi", "phi"]
         .iter()
         .map(|name| find_output(&open.system, name).unwrap())
         .collect();
@@ -158,10 +159,16 @@ fn ce150_jacobian_matches_central_differences_at_an_off_trim_point() {
         "CE150 system Jacobian ({:?}): worst relative gap to central differences {worst:.2e}",
         system.methods()
     );
-    // d(dx1)/d(x2) = 1; the output x[1] is the state x[1].
+    assert_eq!(
+        system.methods(),
+        [JacobianMethod::DirectionalDerivatives],
+        "the packaged CE150 provides directional derivatives"
+    );
+    // d(dx1)/d(x2) = 1; the outputs x[1] and psi are the state x[1], phi is x[5].
     assert_eq!(jacobian[1], 1.0);
-    let psi = n;
-    assert_eq!(jacobian[psi * columns], 1.0);
-    assert!((1..columns).all(|j| jacobian[psi * columns + j] == 0.0));
+    for (row, state) in [(n, 0), (n + 2, 0), (n + 3, 4)] {
+        assert_eq!(jacobian[row * columns + state], 1.0, "row {row}");
+        assert!((0..columns).all(|j| j == state || jacobian[row * columns + j] == 0.0));
+    }
     system.terminate().unwrap();
 }
