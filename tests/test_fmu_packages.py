@@ -33,11 +33,10 @@ def test_archive_layout_and_documentation(fixture, identifier, request):
     assert md.coSimulation.modelIdentifier == identifier
     assert md.coSimulation.canHandleVariableCommunicationStepSize
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
-    # Exact directional derivatives (forward-mode AD of the model code): the plant and the PID.
-    provides = identifier in ("CE150", "PID")
-    assert md.coSimulation.providesDirectionalDerivative == provides
+    # Exact directional derivatives, for every interface of the three.
+    assert md.coSimulation.providesDirectionalDerivative
     if md.modelExchange is not None:
-        assert md.modelExchange.providesDirectionalDerivative == provides
+        assert md.modelExchange.providesDirectionalDerivative
     assert float(md.defaultExperiment.stopTime) == 50
     assert float(md.defaultExperiment.stepSize) == 0.001
     for variable in md.modelVariables:

@@ -48,6 +48,12 @@ pub trait Scalar:
     fn value(self) -> f64;
     fn sin(self) -> Self;
     fn cos(self) -> Self;
+    /// `self^n`.
+    fn powi(self, n: i32) -> Self;
+    /// The smaller by value, with `f64::min`'s rule for NaN (the other is returned).
+    fn min(self, other: Self) -> Self;
+    /// The larger by value, with `f64::max`'s rule for NaN.
+    fn max(self, other: Self) -> Self;
 }
 
 impl Scalar for f64 {
@@ -66,6 +72,18 @@ impl Scalar for f64 {
     #[inline(always)]
     fn cos(self) -> Self {
         f64::cos(self)
+    }
+    #[inline(always)]
+    fn powi(self, n: i32) -> Self {
+        f64::powi(self, n)
+    }
+    #[inline(always)]
+    fn min(self, other: Self) -> Self {
+        f64::min(self, other)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        f64::max(self, other)
     }
 }
 
@@ -98,6 +116,31 @@ impl Scalar for Dual {
     #[inline]
     fn cos(self) -> Self {
         Self::new(self.value.cos(), -self.derivative * self.value.sin())
+    }
+    #[inline]
+    fn powi(self, n: i32) -> Self {
+        let derivative = if n == 0 {
+            0.0
+        } else {
+            f64::from(n) * self.value.powi(n - 1) * self.derivative
+        };
+        Self::new(self.value.powi(n), derivative)
+    }
+    #[inline]
+    fn min(self, other: Self) -> Self {
+        if other.value.is_nan() || self.value <= other.value {
+            self
+        } else {
+            other
+        }
+    }
+    #[inline]
+    fn max(self, other: Self) -> Self {
+        if other.value.is_nan() || self.value >= other.value {
+            self
+        } else {
+            other
+        }
     }
 }
 
@@ -225,6 +268,12 @@ mod tests {
         y /= Dual::new(5.0, 0.0);
         y += -Dual::new(1.0, 0.0);
         assert_eq!(y, Dual::new(0.0, 3.0 / 5.0));
+        let p = Dual::new(1.5, 1.0).powi(3);
+        assert_eq!(p, Dual::new(1.5_f64.powi(3), 3.0 * 1.5 * 1.5));
+        let (a, b) = (Dual::new(1.0, 2.0), Dual::new(3.0, 4.0));
+        assert_eq!((a.min(b), a.max(b)), (a, b));
+        let nan = Dual::new(f64::NAN, 0.0);
+        assert_eq!((nan.max(a), a.max(nan)), (a, a));
     }
 
     /// On f64 the trait is the plain arithmetic.

@@ -285,6 +285,71 @@ impl ControllerConfig {
 
     /// Checks the configuration as a whole; the error lists every problem found, each naming
     /// the FMU parameter (e.g. "Phi_h must be positive, got 0").
+    /// The directional derivatives of [`ControllerConfig::outputs`] (`at`: their values at
+    /// `state`, `inputs`) along `d_state` and `d_inputs`: exact, the branch evaluated at a
+    /// limit or a rule breakpoint (docs/model.md section 6.6).
+    pub fn outputs_tangent(
+        &self,
+        state: &ControllerState,
+        inputs: &ControllerInputs,
+        at: &ControllerOutputs,
+        d_state: &ControllerState,
+        d_inputs: &ControllerInputs,
+    ) -> ControllerOutputs {
+        ControllerOutputs {
+            hs: self.hs_subsystem().control_tangent(
+                &state.hs,
+                &inputs.hs_state(),
+                &inputs.psi,
+                &at.hs,
+                &d_state.hs,
+                &d_inputs.hs_state(),
+                &d_inputs.psi,
+            ),
+            vs: self.vs_subsystem().control_tangent(
+                &state.vs,
+                &inputs.vs_state(),
+                &inputs.phi,
+                &at.vs,
+                &d_state.vs,
+                &d_inputs.vs_state(),
+                &d_inputs.phi,
+            ),
+        }
+    }
+
+    /// The directional derivatives of [`ControllerConfig::rates`] along `d_state`, `d_inputs`
+    /// and `d_outputs` (the outputs' own directional derivatives, of which the rates see the
+    /// limited `u`), in the same layout.
+    pub fn rates_tangent(
+        &self,
+        state: &ControllerState,
+        inputs: &ControllerInputs,
+        d_state: &ControllerState,
+        d_inputs: &ControllerInputs,
+        d_outputs: &ControllerOutputs,
+        out: &mut [f64; ControllerState::LEN],
+    ) {
+        let hs = self.hs_subsystem().rates_tangent(
+            &state.hs,
+            &inputs.hs_state(),
+            &d_state.hs,
+            &d_inputs.hs_state(),
+            &d_inputs.psi,
+            d_outputs.hs.limited,
+        );
+        let vs = self.vs_subsystem().rates_tangent(
+            &state.vs,
+            &inputs.vs_state(),
+            &d_state.vs,
+            &d_inputs.vs_state(),
+            &d_inputs.phi,
+            d_outputs.vs.limited,
+        );
+        let rest = hs.write_into(out);
+        vs.write_into(rest);
+    }
+
     pub fn validate(&self) -> Result<(), String> {
         let mut problems = Vec::new();
         check_subsystem(

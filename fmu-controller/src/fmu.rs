@@ -242,6 +242,56 @@ impl Model for FiscFmu {
         Ok(())
     }
 
+    /// Exact directional derivatives of the outputs and (Model Exchange) of the rates, along
+    /// `direction`'s inputs and internal states: the law and the identifier differentiated by
+    /// hand (they are linear or bilinear in what varies), the switching law forward on dual
+    /// numbers ([`ControllerConfig::outputs_tangent`], [`ControllerConfig::rates_tangent`]). At
+    /// an output limit, a rule breakpoint or the sign law the derivative is the evaluated
+    /// branch's. Before initialization the outputs come from a fresh start (section 6.4), which
+    /// no state variable moves.
+    fn directional_derivative(&self, direction: &mut Self, dx: &mut [f64]) -> Result<(), String> {
+        let config = &self.controller.config;
+        let fresh_state;
+        let mut d_state = direction.controller.state;
+        let state = if self.running {
+            &self.controller.state
+        } else {
+            fresh_state = config.initial_state(&self.inputs.x);
+            d_state.set_from_array(&[0.0; ControllerState::LEN]);
+            &fresh_state
+        };
+        let d_law = config.outputs_tangent(
+            state,
+            &self.inputs,
+            &self.outputs.law,
+            &d_state,
+            &direction.inputs,
+        );
+        if !dx.is_empty() {
+            let asked = dx.len();
+            let out: &mut [f64; ControllerState::LEN] = dx.try_into().map_err(|_| {
+                format!(
+                    "{asked} derivatives asked, the FISC has {} states",
+                    ControllerState::LEN
+                )
+            })?;
+            config.rates_tangent(
+                &self.controller.state,
+                &self.inputs,
+                &direction.controller.state,
+                &direction.inputs,
+                &d_law,
+                out,
+            );
+        }
+        direction.outputs = OutputValues {
+            law: d_law,
+            hs_system_matrix: d_state.hs.estimate.system_matrix,
+            vs_system_matrix: d_state.vs.estimate.system_matrix,
+        };
+        Ok(())
+    }
+
     /// The sign law is discontinuous in sigma: an integrator would chatter on its switching
     /// surface with steps shrinking to nothing, so it is refused (docs/model.md section 5.4).
     fn check_model_exchange(&self) -> Result<(), String> {
@@ -651,7 +701,8 @@ static DECLARATION: FmuDeclaration<FiscFmu> = FmuDeclaration {
         number_of_event_indicators: 0,
         output_state_dependencies: &OUTPUT_STATE_DEPENDENCIES,
     }),
-    provides_directional_derivative: false,
+    // Exact: `Model::directional_derivative` above.
+    provides_directional_derivative: true,
 };
 
 /// `a` then `b`, in a `const` (`C` must be `A + B`: anything else does not compile).

@@ -125,6 +125,34 @@ impl<const N: usize> Identifier<N> {
     }
 }
 
+impl<const N: usize> Identifier<N> {
+    /// The directional derivative of [`Identifier::rates`] along `d_estimate`, `dx`, `du`
+    /// (exact: the rates are bilinear in the estimate and `x`, linear in `u`).
+    pub fn rates_tangent(
+        &self,
+        estimate: &IdentifierEstimate<N>,
+        x: &SVector<f64, N>,
+        d_estimate: &IdentifierEstimate<N>,
+        dx: &SVector<f64, N>,
+        du: f64,
+    ) -> IdentifierRates<N> {
+        let reference_model = self.reference_model();
+        let state_rate = reference_model * d_estimate.state
+            + d_estimate.system_matrix * x
+            + (estimate.system_matrix - reference_model) * dx
+            + self.input_vector * du;
+        let estimation_error = x - estimate.state;
+        let d_estimation_error = dx - d_estimate.state;
+        let matrix_rate = (d_estimation_error * x.transpose() + estimation_error * dx.transpose())
+            .component_mul(&self.mask)
+            * self.gamma;
+        IdentifierRates {
+            state: state_rate,
+            system_matrix: matrix_rate,
+        }
+    }
+}
+
 impl<const N: usize> IdentifierEstimate<N> {
     /// `Xhat = x`, `Ahat = a`: the estimate at the start of a run.
     pub fn new(state: SVector<f64, N>, system_matrix: SMatrix<f64, N, N>) -> Self {

@@ -141,6 +141,56 @@ impl<const N: usize> FiscLaw<N> {
     }
 }
 
+impl<const N: usize> FiscLaw<N> {
+    /// The directional derivative of [`FiscLaw::evaluate`] at the point it was evaluated
+    /// (`at`), along `dx`, `d_error_integral`, `d_system_matrix` and `d_desired` (the
+    /// derivatives are exact: the law is linear in `E`, `z`, `Xd` and bilinear in `Ahat` and
+    /// `E + Xd`; the switching law is differentiated forward, [`dual`]). At a switching point
+    /// the derivative is the evaluated branch's: 0 beyond an output limit (`at.unlimited`
+    /// outside `[u_min, u_max]`), the rule breakpoints as [`crate::switching`] evaluates them.
+    #[allow(clippy::too_many_arguments)]
+    pub fn evaluate_tangent(
+        &self,
+        x: &SVector<f64, N>,
+        system_matrix: &SMatrix<f64, N, N>,
+        input_vector: &SVector<f64, N>,
+        desired: &DesiredTrajectory<N>,
+        at: &LawEvaluation,
+        dx: &SVector<f64, N>,
+        d_error_integral: &SVector<f64, N>,
+        d_system_matrix: &SMatrix<f64, N, N>,
+        d_desired: &DesiredTrajectory<N>,
+    ) -> LawEvaluation {
+        let surface = &self.surface;
+        let error = x - desired.state;
+        let d_error = dx - d_desired.state;
+        let d_sigma = surface.alpha1.dot(&d_error) + surface.alpha2.dot(d_error_integral);
+        let input_gain = surface.input_gain(input_vector);
+        let d_drift = surface
+            .alpha1
+            .dot(&(d_system_matrix * error + system_matrix * d_error))
+            + surface.alpha2.dot(&d_error)
+            - surface.alpha1.dot(&d_desired.rate)
+            + surface
+                .alpha1
+                .dot(&(d_system_matrix * desired.state + system_matrix * d_desired.state));
+        let slope = self
+            .switching
+            .switching_output(dual::Dual::new(at.sigma, 1.0))
+            .derivative;
+        let d_switching = slope * d_sigma;
+        let d_unlimited = -(d_drift - d_switching) / input_gain;
+        let saturated = at.unlimited > self.u_max || at.unlimited < self.u_min;
+        LawEvaluation {
+            sigma: d_sigma,
+            switching: d_switching,
+            equivalent: -d_drift / input_gain,
+            unlimited: d_unlimited,
+            limited: if saturated { 0.0 } else { d_unlimited },
+        }
+    }
+}
+
 /// `u` clamped to `[u_min, u_max]`. A NaN passes through (a broken input must show, not hide
 /// behind a limit); never panics, even with crossed limits (which the controller rejects).
 fn limit(u: f64, u_min: f64, u_max: f64) -> f64 {

@@ -106,6 +106,52 @@ impl<const N: usize> Subsystem<N> {
 
     /// One forward-Euler step of `c` with `x`, `reference` and the applied input `u` held:
     /// `z += h E`, then the identifier's step (both from the values at the start of the step).
+    /// The directional derivative of [`Subsystem::control`] at `at` (its value there) along
+    /// `d_state`, `dx` and `d_reference`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn control_tangent(
+        &self,
+        state: &SubsystemState<N>,
+        x: &SVector<f64, N>,
+        reference: &Reference,
+        at: &LawEvaluation,
+        d_state: &SubsystemState<N>,
+        dx: &SVector<f64, N>,
+        d_reference: &Reference,
+    ) -> LawEvaluation {
+        self.law.evaluate_tangent(
+            x,
+            &state.estimate.system_matrix,
+            &self.identifier.input_vector,
+            &self.desired(reference),
+            at,
+            dx,
+            &d_state.error_integral,
+            &d_state.estimate.system_matrix,
+            &self.desired(d_reference),
+        )
+    }
+
+    /// The directional derivative of [`Subsystem::rates`] along `d_state`, `dx`,
+    /// `d_reference` and `du` (the desired trajectory is linear in the reference).
+    pub fn rates_tangent(
+        &self,
+        state: &SubsystemState<N>,
+        x: &SVector<f64, N>,
+        d_state: &SubsystemState<N>,
+        dx: &SVector<f64, N>,
+        d_reference: &Reference,
+        du: f64,
+    ) -> SubsystemState<N> {
+        let rates = self
+            .identifier
+            .rates_tangent(&state.estimate, x, &d_state.estimate, dx, du);
+        SubsystemState {
+            error_integral: dx - self.desired(d_reference).state,
+            estimate: IdentifierEstimate::new(rates.state, rates.system_matrix),
+        }
+    }
+
     pub fn advance(
         &self,
         state: &mut SubsystemState<N>,

@@ -15,6 +15,8 @@
 //!   chattering the fuzzy laws remove.
 
 /// Which switching law the controller uses (the FMU's `switching` enumeration).
+use dual::Scalar;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum SwitchingLaw {
     /// Three-rule Takagi-Sugeno rule base, weighted-average defuzzification (the paper's law).
@@ -74,7 +76,10 @@ pub struct SwitchingParameters {
 impl SwitchingParameters {
     /// `u_fs(sigma)`. Allocation-free; the rule bases are built on the stack per call (a handful
     /// of numbers), so a change of `W` or `Phi` takes effect at once.
-    pub fn switching_output(&self, sigma: f64) -> f64 {
+    ///
+    /// Generic over the scalar (forward differentiation, [`dual`]): on `f64` the law, on
+    /// [`dual::Dual`] also its derivative, that of the branch evaluated at a breakpoint.
+    pub fn switching_output<S: Scalar>(&self, sigma: S) -> S {
         match self.law {
             SwitchingLaw::TakagiSugeno => TakagiSugenoRuleBase::fisc(self.w, self.phi).infer(sigma),
             SwitchingLaw::Mamdani => MamdaniRuleBase::fisc(self.w, self.phi).infer(sigma),
@@ -84,13 +89,13 @@ impl SwitchingParameters {
 }
 
 /// `-W sgn(sigma)` with `sgn(0) = 0`.
-pub fn sign_law(w: f64, sigma: f64) -> f64 {
-    if sigma > 0.0 {
-        -w
-    } else if sigma < 0.0 {
-        w
+pub fn sign_law<S: Scalar>(w: f64, sigma: S) -> S {
+    if sigma.value() > 0.0 {
+        S::constant(-w)
+    } else if sigma.value() < 0.0 {
+        S::constant(w)
     } else {
-        0.0
+        S::constant(0.0)
     }
 }
 
@@ -123,18 +128,18 @@ pub enum MembershipFunction {
 
 impl MembershipFunction {
     /// The degree of membership of `x`, in [0, 1].
-    pub fn degree(&self, x: f64) -> f64 {
+    pub fn degree<S: Scalar>(&self, x: S) -> S {
         match *self {
             Self::LeftShoulder {
                 full_until,
                 zero_from,
             } => {
-                if x <= full_until {
-                    1.0
-                } else if x >= zero_from {
-                    0.0
+                if x.value() <= full_until {
+                    S::constant(1.0)
+                } else if x.value() >= zero_from {
+                    S::constant(0.0)
                 } else {
-                    (zero_from - x) / (zero_from - full_until)
+                    (S::constant(zero_from) - x) / (zero_from - full_until)
                 }
             }
             Self::Triangle(set) => set.degree(x),
@@ -142,10 +147,10 @@ impl MembershipFunction {
                 zero_until,
                 full_from,
             } => {
-                if x >= full_from {
-                    1.0
-                } else if x <= zero_until {
-                    0.0
+                if x.value() >= full_from {
+                    S::constant(1.0)
+                } else if x.value() <= zero_until {
+                    S::constant(0.0)
                 } else {
                     (x - zero_until) / (full_from - zero_until)
                 }
@@ -167,15 +172,16 @@ pub struct TriangularSet {
 
 impl TriangularSet {
     /// The degree of membership of `x`, in [0, 1]; a zero-width side is a vertical edge.
-    pub fn degree(&self, x: f64) -> f64 {
-        if x == self.peak {
-            1.0
-        } else if x <= self.left || x >= self.right {
-            0.0
-        } else if x < self.peak {
+    pub fn degree<S: Scalar>(&self, x: S) -> S {
+        let v = x.value();
+        if v == self.peak {
+            S::constant(1.0)
+        } else if v <= self.left || v >= self.right {
+            S::constant(0.0)
+        } else if v < self.peak {
             (x - self.left) / (self.peak - self.left)
         } else {
-            (self.right - x) / (self.right - self.peak)
+            (S::constant(self.right) - x) / (self.right - self.peak)
         }
     }
 
@@ -249,15 +255,19 @@ impl TakagiSugenoRuleBase {
     }
 
     /// `sum(mu_i c_i) / sum(mu_i)`; 0 when no rule fires (cannot happen with the FISC partition).
-    pub fn infer(&self, sigma: f64) -> f64 {
+    pub fn infer<S: Scalar>(&self, sigma: S) -> S {
         let (weighted, total) = self
             .rules
             .iter()
             .map(|rule| (rule.antecedent.degree(sigma), rule.consequent))
-            .fold((0.0, 0.0), |(weighted, total), (mu, c)| {
+            .fold((S::zero(), S::zero()), |(weighted, total), (mu, c)| {
                 (weighted + mu * c, total + mu)
             });
-        if total > 0.0 { weighted / total } else { 0.0 }
+        if total.value() > 0.0 {
+            weighted / total
+        } else {
+            S::zero()
+        }
     }
 }
 
@@ -323,47 +333,54 @@ impl MamdaniRuleBase {
     }
 
     /// The firing strength of each rule for `sigma`.
-    fn firing_strengths(&self, sigma: f64) -> [f64; 3] {
+    fn firing_strengths<S: Scalar>(&self, sigma: S) -> [S; 3] {
         self.rules.map(|rule| rule.antecedent.degree(sigma))
     }
 
     /// The aggregated output membership `max_i min(w_i, mu_i(y))` at `y`.
-    fn aggregated_membership(&self, strengths: &[f64; 3], y: f64) -> f64 {
+    fn aggregated_membership<S: Scalar>(&self, strengths: &[S; 3], y: S) -> S {
         self.rules
             .iter()
             .zip(strengths)
             .map(|(rule, &w)| w.min(rule.consequent.degree(y)))
-            .fold(0.0, f64::max)
+            .fold(S::zero(), S::max)
     }
 
     /// The centroid of the aggregated output for `sigma`; 0 when no rule fires or every output
     /// set is degenerate (W = 0).
-    pub fn infer(&self, sigma: f64) -> f64 {
+    ///
+    /// Generic over the scalar: the breakpoints that are crossings with a clip level move with
+    /// sigma, and so do the integrals; on `f64` the same operations as ever.
+    pub fn infer<S: Scalar>(&self, sigma: S) -> S {
         let strengths = self.firing_strengths(sigma);
-        let mut breakpoints = [0.0; MAX_BREAKPOINTS];
+        let mut breakpoints = [S::zero(); MAX_BREAKPOINTS];
         let count = self.breakpoints(&strengths, &mut breakpoints);
         let breakpoints = &mut breakpoints[..count];
-        breakpoints.sort_unstable_by(f64::total_cmp);
+        breakpoints.sort_unstable_by(|a, b| a.value().total_cmp(&b.value()));
         let (area, moment) = breakpoints
             .windows(2)
-            .filter(|pair| pair[1] > pair[0])
+            .filter(|pair| pair[1].value() > pair[0].value())
             .map(|pair| self.segment_integrals(&strengths, pair[0], pair[1]))
-            .fold((0.0, 0.0), |(area, moment), (da, dm)| {
+            .fold((S::zero(), S::zero()), |(area, moment), (da, dm)| {
                 (area + da, moment + dm)
             });
-        if area > 0.0 { moment / area } else { 0.0 }
+        if area.value() > 0.0 {
+            moment / area
+        } else {
+            S::zero()
+        }
     }
 
     /// `(integral of mu, integral of y mu)` over `[a, b]`, where the aggregate `mu` is linear on
     /// the open interval. It is sampled at the quarter points (never at the ends, where a
     /// vertical edge could make it jump); two points determine the line, so this is exact.
-    fn segment_integrals(&self, strengths: &[f64; 3], a: f64, b: f64) -> (f64, f64) {
+    fn segment_integrals<S: Scalar>(&self, strengths: &[S; 3], a: S, b: S) -> (S, S) {
         let width = b - a;
-        let middle = 0.5 * (a + b);
-        let mu_first_quarter = self.aggregated_membership(strengths, a + 0.25 * width);
-        let mu_third_quarter = self.aggregated_membership(strengths, a + 0.75 * width);
-        let mu_middle = 0.5 * (mu_first_quarter + mu_third_quarter);
-        let slope = (mu_third_quarter - mu_first_quarter) / (0.5 * width);
+        let middle = (a + b) * 0.5;
+        let mu_first_quarter = self.aggregated_membership(strengths, a + width * 0.25);
+        let mu_third_quarter = self.aggregated_membership(strengths, a + width * 0.75);
+        let mu_middle = (mu_first_quarter + mu_third_quarter) * 0.5;
+        let slope = (mu_third_quarter - mu_first_quarter) / (width * 0.5);
         let area = width * mu_middle;
         let moment = width * mu_middle * middle + slope * width.powi(3) / 12.0;
         (area, moment)
@@ -373,24 +390,24 @@ impl MamdaniRuleBase {
     /// (the corners of the active output sets and the pairwise crossings of the aggregate's
     /// constituent lines inside the support); returns how many were written. Between two
     /// consecutive breakpoints the aggregate is linear.
-    fn breakpoints(&self, strengths: &[f64; 3], out: &mut [f64; MAX_BREAKPOINTS]) -> usize {
-        let mut lines = [Line::ZERO; MAX_LINES];
+    fn breakpoints<S: Scalar>(&self, strengths: &[S; 3], out: &mut [S; MAX_BREAKPOINTS]) -> usize {
+        let mut lines = [Line::<S>::zero(); MAX_LINES];
         let mut line_count = 1; // lines[0] is the zero line
         let mut count = 0;
         let mut support = (f64::INFINITY, f64::NEG_INFINITY);
         for (rule, &w) in self.rules.iter().zip(strengths) {
             let set = rule.consequent;
-            if w <= 0.0 || set.right <= set.left {
+            if w.value() <= 0.0 || set.right <= set.left {
                 continue; // contributes nothing to the aggregate
             }
             support = (support.0.min(set.left), support.1.max(set.right));
             for corner in [set.left, set.peak, set.right] {
-                out[count] = corner;
+                out[count] = S::constant(corner);
                 count += 1;
             }
             let sides_and_clip = [
-                set.rising_side(),
-                set.falling_side(),
+                set.rising_side().map(Line::lift),
+                set.falling_side().map(Line::lift),
                 Some(Line::constant(w)),
             ];
             for line in sides_and_clip.into_iter().flatten() {
@@ -401,8 +418,8 @@ impl MamdaniRuleBase {
         for i in 0..line_count {
             for j in (i + 1)..line_count {
                 if let Some(y) = lines[i].crossing(&lines[j])
-                    && y > support.0
-                    && y < support.1
+                    && y.value() > support.0
+                    && y.value() < support.1
                 {
                     out[count] = y;
                     count += 1;
@@ -413,26 +430,45 @@ impl MamdaniRuleBase {
     }
 }
 
-/// A line `mu = slope * y + intercept` of the output universe.
+/// A line `mu = slope * y + intercept` of the output universe (a clip level moves with sigma
+/// when differentiated: `S`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Line {
-    slope: f64,
-    intercept: f64,
+struct Line<S = f64> {
+    slope: S,
+    intercept: S,
 }
 
-impl Line {
-    const ZERO: Line = Line {
-        slope: 0.0,
-        intercept: 0.0,
-    };
-
-    fn constant(level: f64) -> Self {
+impl<S: Scalar> Line<S> {
+    fn zero() -> Self {
         Self {
-            slope: 0.0,
+            slope: S::zero(),
+            intercept: S::zero(),
+        }
+    }
+
+    fn constant(level: S) -> Self {
+        Self {
+            slope: S::zero(),
             intercept: level,
         }
     }
 
+    fn lift(line: Line<f64>) -> Self {
+        Self {
+            slope: S::constant(line.slope),
+            intercept: S::constant(line.intercept),
+        }
+    }
+
+    /// The abscissa where two lines cross, `None` for parallel lines.
+    fn crossing(&self, other: &Self) -> Option<S> {
+        let slope_difference = self.slope - other.slope;
+        (slope_difference.value() != 0.0)
+            .then(|| (other.intercept - self.intercept) / slope_difference)
+    }
+}
+
+impl Line {
     /// The line through two points, `None` when they share an abscissa (a vertical edge: its
     /// abscissa is a set corner, which is a breakpoint anyway).
     fn through((y0, mu0): (f64, f64), (y1, mu1): (f64, f64)) -> Option<Self> {
@@ -444,11 +480,5 @@ impl Line {
             slope,
             intercept: mu0 - slope * y0,
         })
-    }
-
-    /// The abscissa where two lines cross, `None` for parallel lines.
-    fn crossing(&self, other: &Line) -> Option<f64> {
-        let slope_difference = self.slope - other.slope;
-        (slope_difference != 0.0).then(|| (other.intercept - self.intercept) / slope_difference)
     }
 }

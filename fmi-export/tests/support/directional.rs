@@ -30,6 +30,14 @@ fn logger() -> Logger {
 
 /// A Model Exchange instance in continuous-time mode, `start` set before initialization.
 pub fn model_exchange<M: Model>(start: &[(u32, f64)]) -> Instance<M> {
+    model_exchange_with(start, |_| {})
+}
+
+/// As [`model_exchange`], with `setup` run in initialization mode after the start values.
+pub fn model_exchange_with<M: Model>(
+    start: &[(u32, f64)],
+    setup: impl FnOnce(&mut Instance<M>),
+) -> Instance<M> {
     let states = Instance::<M>::model_exchange_states().unwrap();
     let mut instance = Instance::<M>::new_model_exchange(
         logger(),
@@ -42,6 +50,7 @@ pub fn model_exchange<M: Model>(start: &[(u32, f64)]) -> Instance<M> {
     for &(vr, v) in start {
         instance.set_real(&[vr], &[v]).unwrap();
     }
+    setup(&mut instance);
     instance.exit_initialization_mode().unwrap();
     instance.enter_continuous_time_mode().unwrap();
     instance
@@ -49,6 +58,14 @@ pub fn model_exchange<M: Model>(start: &[(u32, f64)]) -> Instance<M> {
 
 /// A Co-Simulation instance after initialization, `start` set before it.
 pub fn co_simulation<M: Model>(start: &[(u32, f64)]) -> Instance<M> {
+    co_simulation_with(start, |_| {})
+}
+
+/// As [`co_simulation`], with `setup` run in initialization mode after the start values.
+pub fn co_simulation_with<M: Model>(
+    start: &[(u32, f64)],
+    setup: impl FnOnce(&mut Instance<M>),
+) -> Instance<M> {
     let mut instance = Instance::<M>::new(
         logger(),
         Standard::Fmi2,
@@ -59,6 +76,7 @@ pub fn co_simulation<M: Model>(start: &[(u32, f64)]) -> Instance<M> {
     for &(vr, v) in start {
         instance.set_real(&[vr], &[v]).unwrap();
     }
+    setup(&mut instance);
     instance.exit_initialization_mode().unwrap();
     instance
 }
