@@ -229,13 +229,7 @@ impl Model for FiscFmu {
     /// takes, with the outputs of the last `compute_outputs` (the export layer refreshes them
     /// first). Under Model Exchange `Xhat(0)` is the measurement at initialization.
     fn derivatives(&self, dx: &mut [f64]) -> Result<(), String> {
-        let asked = dx.len();
-        let out: &mut [f64; ControllerState::LEN] = dx.try_into().map_err(|_| {
-            format!(
-                "{asked} derivatives asked, the FISC has {} states",
-                ControllerState::LEN
-            )
-        })?;
+        let out = state_rates(dx)?;
         self.controller
             .config
             .rates(&self.controller.state, &self.inputs, &self.outputs.law, out);
@@ -268,13 +262,7 @@ impl Model for FiscFmu {
             &direction.inputs,
         );
         if !dx.is_empty() {
-            let asked = dx.len();
-            let out: &mut [f64; ControllerState::LEN] = dx.try_into().map_err(|_| {
-                format!(
-                    "{asked} derivatives asked, the FISC has {} states",
-                    ControllerState::LEN
-                )
-            })?;
+            let out = state_rates(dx)?;
             config.rates_tangent(
                 &self.controller.state,
                 &self.inputs,
@@ -338,6 +326,17 @@ impl Model for FiscFmu {
             Err("the FISC's internal state (z, Xhat, Ahat) must be finite".to_string())
         }
     }
+}
+
+/// `dx` as the 59 rates, or the error naming the length asked.
+fn state_rates(dx: &mut [f64]) -> Result<&mut [f64; ControllerState::LEN], String> {
+    let asked = dx.len();
+    dx.try_into().map_err(|_| {
+        format!(
+            "{asked} derivatives asked, the FISC has {} states",
+            ControllerState::LEN
+        )
+    })
 }
 
 /// The 59 internal states are all finite: one branch-free pass over them in place, once per
