@@ -389,10 +389,24 @@ fn misuses() -> Vec<(&'static str, Misuse)> {
         ("deserializing an empty buffer", |_, _, i| {
             i.deserialize_fmu_state(&[]).map(|_| ())
         }),
-        ("a directional derivative", |s, spec, i| {
+        (
+            "a directional derivative with respect to a parameter",
+            |s, spec, i| {
+                let (o, p) = (vr(s, spec.output), vr(s, spec.fixed_parameter));
+                i.get_directional_derivative(&[o], &[p], &[1.0], &mut [0.0])
+            },
+        ),
+        ("a directional derivative along NaN", |s, spec, i| {
             let (o, n) = (vr(s, spec.output), vr(s, spec.input));
-            i.get_directional_derivative(&[o], &[n], &[1.0], &mut [0.0])
+            i.get_directional_derivative(&[o], &[n], &[f64::NAN], &mut [0.0])
         }),
+        (
+            "a directional derivative of an unknown value reference",
+            |s, spec, i| {
+                let n = vr(s, spec.input);
+                i.get_directional_derivative(&[999_999], &[n], &[1.0], &mut [0.0])
+            },
+        ),
         ("NULL value references with nvr = 1", |_, _, i| {
             raw_status(i, RawMisuse::NullVr)
         }),
