@@ -4,6 +4,8 @@ with respect to the states and inputs equals central differences of FMPy's own
 ``getDerivatives`` calls, at an off-trim point."""
 from __future__ import annotations
 
+from ctypes import c_double
+
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Model
@@ -29,11 +31,12 @@ def test_fmpy_gets_our_exact_directional_derivatives(ce150_fmu, tmp_path):
     fmu.setReal(inputs, u)
 
     def rates(x_now, u_now):
-        fmu.setContinuousStates(np.array(x_now), len(x_now))
+        n = len(x_now)
+        fmu.setContinuousStates((c_double * n)(*x_now), n)
         fmu.setReal(inputs, list(u_now))
-        dx = np.zeros(len(x_now))
-        fmu.getDerivatives(dx, len(dx))
-        return dx
+        dx = (c_double * n)()
+        fmu.getDerivatives(dx, n)
+        return np.array(dx)
 
     worst = 0.0
     for j, known in enumerate(states + inputs):
