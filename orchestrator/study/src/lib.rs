@@ -8,14 +8,18 @@
 //! - [`run`]: one scenario flown by one controller, with its metrics;
 //! - [`metrics`]: the per-axis metrics (section 9);
 //! - [`plot`]: the figure of one run, and the overlay of several;
-//! - [`report`]: the whole study as one HTML page, with the paper's claims checked.
+//! - [`bode`]: the Bode figure of a linearization and its loops;
+//! - [`report`]: the whole study as one HTML page, with the paper's claims checked;
 //! - [`sweep`]: parameter grids and Monte Carlo studies of one scenario;
+//! - [`tune`]: robust tuning of a controller's parameters over scenarios and a Monte Carlo
+//!   sample (argmin's Nelder-Mead on the sweep engine), the best written as a preset;
 //! - [`spec_file`]: the reader of the batch commands' TOML specs (one size cap, one-line errors);
 //! - [`jobs`]: how many worker threads a batch command starts (one rule);
 //! - [`output`]: results files created only for an accepted run; no writing through links.
 #![forbid(unsafe_code)]
 use std::fmt;
 
+pub mod bode;
 pub mod compare;
 pub mod jobs;
 pub mod layout;
@@ -28,6 +32,7 @@ pub mod run;
 pub mod scenarios;
 pub mod spec_file;
 pub mod sweep;
+pub mod tune;
 
 /// An error message on one line, as the front ends show it (the command line's error line, the
 /// Python package's exception): its non-empty lines trimmed and joined by `; ` (a list of
