@@ -271,6 +271,9 @@ pub struct Instance<M: Model> {
     derivatives: Vec<f64>,
     /// What `get_directional_derivative` resolves the knowns with.
     directional: directional::DirectionalTables<M>,
+    /// FMI 3.0: the value reference of the independent variable `time` (FMI 3.0 requires one;
+    /// our FMI 2.0 FMUs declare none), read like a Real through the cold path of `get_real`.
+    time_value_reference: Option<u32>,
 }
 
 impl<M: Model> Instance<M> {
@@ -363,7 +366,14 @@ impl<M: Model> Instance<M> {
             model_exchange: interface.model_exchange,
             states,
             directional: directional::DirectionalTables::build(declaration),
+            time_value_reference: None,
         }
+    }
+
+    /// Makes `vr` the value reference of the independent variable `time` (the FMI 3.0 front;
+    /// the front places it after every Real and `der(...)` value reference).
+    pub fn set_time_value_reference(&mut self, vr: u32) {
+        self.time_value_reference = Some(vr);
     }
 
     /// Instantiated as Model Exchange.
@@ -553,9 +563,12 @@ impl<M: Model> Instance<M> {
                     vrs.iter().filter_map(|&vr| index.real(vr).map(|r| r.get)),
                 );
             } else {
-                // `der(...)` variables (Model Exchange) or unknown value references.
+                // `der(...)` variables (Model Exchange), `time` (FMI 3.0) or unknown value
+                // references.
                 for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-                    if self.index.real(vr).is_none() {
+                    if self.time_value_reference == Some(vr) {
+                        *slot = self.time;
+                    } else if self.index.real(vr).is_none() {
                         *slot = self.derivative_variable(vr)?;
                     }
                 }
