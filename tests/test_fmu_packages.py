@@ -33,7 +33,10 @@ def test_archive_layout_and_documentation(fixture, identifier, request):
     assert md.coSimulation.modelIdentifier == identifier
     assert md.coSimulation.canHandleVariableCommunicationStepSize
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
-    assert not md.coSimulation.providesDirectionalDerivative
+    # Exact directional derivatives, for every interface of the three.
+    assert md.coSimulation.providesDirectionalDerivative
+    if md.modelExchange is not None:
+        assert md.modelExchange.providesDirectionalDerivative
     assert float(md.defaultExperiment.stopTime) == 50
     assert float(md.defaultExperiment.stepSize) == 0.001
     for variable in md.modelVariables:
@@ -81,4 +84,12 @@ def test_pid_ships_its_presets_and_declares_its_feedthrough(pid_fmu, fisc_fmu):
 
 def test_plant_outputs_have_no_feedthrough(ce150_fmu):
     md = read_model_description(ce150_fmu)
-    assert all(output.dependencies == [] for output in md.outputs)
+    inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+    # Each output depends on one state (itself, or x[1] for psi and x[5] for phi), on no input.
+    for output in md.outputs:
+        assert len(output.dependencies) == 1 and not {d.name for d in output.dependencies} & inputs
+        assert output.dependenciesKind == ["constant"]
+    states = {u.variable.derivative.name for u in md.derivatives}
+    depends = {o.variable.name: o.dependencies[0].name for o in md.outputs}
+    assert depends["psi"] == "x[1]" and depends["phi"] == "x[5]"
+    assert all(depends[s] == s for s in states)

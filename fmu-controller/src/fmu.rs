@@ -13,10 +13,11 @@
 //! model), `adapt_full_matrix`, `velocity_reference` and the nominal plant parameters (they fix
 //! `B` and `Ahat(0)`) are **fixed**.
 
+use fmi_export::DependencyKind::{self, Constant, Fixed};
 use fmi_export::{
     Causality, ContinuousState, DefaultExperimentDeclaration, EnumerationDeclaration,
-    FmuDeclaration, Model, ModelExchangeDeclaration, StateReader, StateWriter, UnitDeclaration,
-    Value, Variability, Variable, VariableValue,
+    FmuDeclaration, Model, ModelExchangeDeclaration, OutputStateDependencies, StateReader,
+    StateWriter, UnitDeclaration, Value, Variability, Variable, VariableValue,
 };
 use nalgebra::SMatrix;
 
@@ -228,16 +229,54 @@ impl Model for FiscFmu {
     /// takes, with the outputs of the last `compute_outputs` (the export layer refreshes them
     /// first). Under Model Exchange `Xhat(0)` is the measurement at initialization.
     fn derivatives(&self, dx: &mut [f64]) -> Result<(), String> {
-        let asked = dx.len();
-        let out: &mut [f64; ControllerState::LEN] = dx.try_into().map_err(|_| {
-            format!(
-                "{asked} derivatives asked, the FISC has {} states",
-                ControllerState::LEN
-            )
-        })?;
+        let out = state_rates(dx)?;
         self.controller
             .config
             .rates(&self.controller.state, &self.inputs, &self.outputs.law, out);
+        Ok(())
+    }
+
+    /// Exact directional derivatives of the outputs and (Model Exchange) of the rates, along
+    /// `direction`'s inputs and internal states: the law and the identifier differentiated by
+    /// hand (they are linear or bilinear in what varies), the switching law forward on dual
+    /// numbers ([`ControllerConfig::outputs_tangent`], [`ControllerConfig::rates_tangent`]). At
+    /// an output limit, a rule breakpoint or the sign law the derivative is the evaluated
+    /// branch's. Before initialization the outputs come from a fresh start (section 6.4), which
+    /// no state variable moves.
+    fn directional_derivative(&self, direction: &mut Self, dx: &mut [f64]) -> Result<(), String> {
+        let config = &self.controller.config;
+        let fresh_state;
+        let mut d_state = direction.controller.state;
+        let state = if self.running {
+            &self.controller.state
+        } else {
+            fresh_state = config.initial_state(&self.inputs.x);
+            d_state.set_from_array(&[0.0; ControllerState::LEN]);
+            &fresh_state
+        };
+        let d_law = config.outputs_tangent(
+            state,
+            &self.inputs,
+            &self.outputs.law,
+            &d_state,
+            &direction.inputs,
+        );
+        if !dx.is_empty() {
+            let out = state_rates(dx)?;
+            config.rates_tangent(
+                &self.controller.state,
+                &self.inputs,
+                &direction.controller.state,
+                &direction.inputs,
+                &d_law,
+                out,
+            );
+        }
+        direction.outputs = OutputValues {
+            law: d_law,
+            hs_system_matrix: d_state.hs.estimate.system_matrix,
+            vs_system_matrix: d_state.vs.estimate.system_matrix,
+        };
         Ok(())
     }
 
@@ -287,6 +326,17 @@ impl Model for FiscFmu {
             Err("the FISC's internal state (z, Xhat, Ahat) must be finite".to_string())
         }
     }
+}
+
+/// `dx` as the 59 rates, or the error naming the length asked.
+fn state_rates(dx: &mut [f64]) -> Result<&mut [f64; ControllerState::LEN], String> {
+    let asked = dx.len();
+    dx.try_into().map_err(|_| {
+        format!(
+            "{asked} derivatives asked, the FISC has {} states",
+            ControllerState::LEN
+        )
+    })
 }
 
 /// The 59 internal states are all finite: one branch-free pass over them in place, once per
@@ -648,7 +698,10 @@ static DECLARATION: FmuDeclaration<FiscFmu> = FmuDeclaration {
     model_exchange: Some(ModelExchangeDeclaration {
         states: &STATES,
         number_of_event_indicators: 0,
+        output_state_dependencies: &OUTPUT_STATE_DEPENDENCIES,
     }),
+    // Exact: `Model::directional_derivative` above.
+    provides_directional_derivative: true,
 };
 
 /// `a` then `b`, in a `const` (`C` must be `A + B`: anything else does not compile).
@@ -855,6 +908,7 @@ const fn continuous_states<const N: usize>(
     let mut out = [ContinuousState {
         variable: "",
         derivative_depends_on: &[],
+        derivative_dependencies_kind: &[],
         nominal: 1.0,
     }; N];
     let mut k = 0;
@@ -871,6 +925,67 @@ static STATES: [ContinuousState; ControllerState::LEN] = concat(
     continuous_states(&HS_STATES, &HS_DEPENDENCIES),
     continuous_states(&VS_STATES, &VS_DEPENDENCIES),
 );
+
+/// The names of the internal states `states[k]` for `k` in the half-open `ranges`, in order
+/// (`D` must be the ranges' total length).
+const fn pick<const N: usize, const D: usize>(
+    states: &[Variable<FiscFmu>; N],
+    ranges: &[(usize, usize)],
+) -> [&'static str; D] {
+    let mut out = [""; D];
+    let mut n = 0;
+    let mut r = 0;
+    while r < ranges.len() {
+        let mut k = ranges[r].0;
+        while k < ranges[r].1 {
+            out[n] = states[k].name;
+            n += 1;
+            k += 1;
+        }
+        r += 1;
+    }
+    assert!(n == D, "pick: D must be the ranges' total length");
+    out
+}
+
+/// The internal states the law's outputs read (under Model Exchange the states are knowns of
+/// `<Outputs>`): `u` depends on `z` (through sigma) and on every entry of `Ahat` (through the
+/// drift `alpha1 . Ahat (E + Xd)`), never on `Xhat`; `sigma` and `ufs` on `z` alone.
+static HS_LAW_STATES: [&str; 4 + 16] = pick(&HS_STATES, &[(0, 4), (8, 24)]);
+static VS_LAW_STATES: [&str; 5 + 25] = pick(&VS_STATES, &[(0, 5), (10, 35)]);
+static HS_SURFACE_STATES: [&str; 4] = pick(&HS_STATES, &[(0, 4)]);
+static VS_SURFACE_STATES: [&str; 5] = pick(&VS_STATES, &[(0, 5)]);
+
+/// What each output depends on among the 59 internal states (`tests/directional_derivatives.rs`
+/// checks it against the nonzeros of the exact Jacobian). `sigma = alpha1 . E + alpha2 . z`
+/// is linear in `z` with the fixed `alpha2`; the `a_*` outputs are entries of `Ahat`.
+static OUTPUT_STATE_DEPENDENCIES: [OutputStateDependencies; 13] = [
+    on_states("u1", &HS_LAW_STATES, &[]),
+    on_states("u2", &VS_LAW_STATES, &[]),
+    on_states("sigma_h", &HS_SURFACE_STATES, &[Fixed; 4]),
+    on_states("sigma_v", &VS_SURFACE_STATES, &[Fixed; 5]),
+    on_states("ufs_h", &HS_SURFACE_STATES, &[]),
+    on_states("ufs_v", &VS_SURFACE_STATES, &[]),
+    on_states("a_h21", &["Ahat_h[2,1]"], &[Constant]),
+    on_states("a_h22", &["Ahat_h[2,2]"], &[Constant]),
+    on_states("a_h23", &["Ahat_h[2,3]"], &[Constant]),
+    on_states("a_v22", &["Ahat_v[2,2]"], &[Constant]),
+    on_states("a_v23", &["Ahat_v[2,3]"], &[Constant]),
+    on_states("a_v25", &["Ahat_v[2,5]"], &[Constant]),
+    on_states("a_v55", &["Ahat_v[5,5]"], &[Constant]),
+];
+
+const fn on_states(
+    output: &'static str,
+    states: &'static [&'static str],
+    kinds: &'static [DependencyKind],
+) -> OutputStateDependencies {
+    OutputStateDependencies {
+        output,
+        states,
+        kinds,
+    }
+}
 
 /// The model-specific part of `documentation/index.html`.
 const DOCUMENTATION_HTML: &str = r#"<h2>FISC: decentralized fuzzy-integral-sliding controller</h2>
