@@ -1,6 +1,7 @@
 //! The FMI 3.0 check: each rule found on a description that breaks only it, with its severity;
 //! what FMPy 0.3.32 reports is an error here (checked against FMPy itself when the test venv is
-//! on PATH); the letter-of-the-standard cases exporters ship are warnings.
+//! on PATH) but for the three rules the FMI 2.0 check makes warnings too; the
+//! letter-of-the-standard cases exporters ship are warnings.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod fmi3_support;
@@ -63,12 +64,19 @@ fn cases() -> Vec<Case> {
         Case {
             name: "structured_name",
             rule: R::VariableName,
-            severity: E,
+            severity: W,
             fmpy_reports: true,
             mutate: |md| {
                 md.variable_naming_convention = Some("structured".into());
                 var(md, "counter_previous").name = "counter previous".into();
             },
+        },
+        Case {
+            name: "flat_name",
+            rule: R::VariableName,
+            severity: E,
+            fmpy_reports: true,
+            mutate: |md| var(md, "counter_previous").name = "counter\tprevious".into(),
         },
         Case {
             name: "date_time",
@@ -169,7 +177,7 @@ fn cases() -> Vec<Case> {
         Case {
             name: "continuous_integer",
             rule: R::ContinuousNonFloat,
-            severity: E,
+            severity: W,
             fmpy_reports: true,
             mutate: |md| var(md, "counter").variability = Some(Variability::Continuous),
         },
@@ -294,7 +302,7 @@ fn cases() -> Vec<Case> {
         Case {
             name: "initial_unknown_missing",
             rule: R::InitialUnknowns,
-            severity: E,
+            severity: W,
             fmpy_reports: true,
             mutate: |md| {
                 md.model_structure.initial_unknowns.remove(0);
@@ -303,7 +311,7 @@ fn cases() -> Vec<Case> {
         Case {
             name: "initial_unknown_extra",
             rule: R::InitialUnknowns,
-            severity: E,
+            severity: W,
             fmpy_reports: true,
             mutate: |md| md.model_structure.initial_unknowns.push(unknown(2, None)),
         },
@@ -515,7 +523,14 @@ fn each_rule_is_found_with_its_severity_and_nothing_else_is_an_error() {
                 listing(&problems)
             );
         }
-        if case.fmpy_reports {
+        // What FMPy reports is an error, but for the three rules the FMI 2.0 check also makes
+        // warnings (exporters ship them, fmusim runs them).
+        let exceptions = [
+            Rule::InitialUnknowns,
+            Rule::ContinuousNonFloat,
+            Rule::VariableName,
+        ];
+        if case.fmpy_reports && !exceptions.contains(&case.rule) {
             assert_eq!(case.severity, Severity::Error, "{}", case.name);
         }
     }

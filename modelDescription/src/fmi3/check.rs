@@ -8,6 +8,12 @@
 //!   FMPy and fmusim run (the Reference FMUs' BouncingBall lists a parameter among the
 //!   dependencies of a state derivative); an importer reports them and runs.
 //!
+//! As for FMI 2.0, three problems that FMPy's `validate_fmu` reports are warnings, because
+//! exporters ship them and fmusim runs them: the `<InitialUnknown>` set
+//! ([`Rule::InitialUnknowns`]), a continuous variable that is not a float
+//! ([`Rule::ContinuousNonFloat`]) and the structured-name grammar ([`Rule::VariableName`]; a
+//! flat name with a line break or tab stays an error).
+//!
 //! [`ModelDescription::check`] returns every problem in one call, in document order of the
 //! parts checked. Time is linear in the description: every look-up by name or value reference
 //! goes through a hash map built once.
@@ -26,23 +32,8 @@ use crate::write::is_xml_char;
 /// allocates buffers of that size.
 pub const MAX_ARRAY_ELEMENTS: u64 = 1 << 24;
 
-/// How serious a [`Problem`] is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Severity {
-    /// The FMU is refused unless checking is turned off.
-    Error,
-    /// Reported; the FMU runs.
-    Warning,
-}
-
-impl fmt::Display for Severity {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Severity::Error => "error",
-            Severity::Warning => "warning",
-        })
-    }
-}
+/// How serious a [`Problem`] is: FMI 2.0's severity, the one policy for both standards.
+pub use crate::check::Severity;
 
 /// The rule a [`Problem`] breaks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -658,7 +649,12 @@ impl<'a> Checker<'a> {
                     );
                 }
                 if let Some(problem) = name_problem(name, structured) {
-                    self.error(Rule::VariableName, &here, problem);
+                    let severity = if structured {
+                        Severity::Warning
+                    } else {
+                        Severity::Error
+                    };
+                    self.report(Rule::VariableName, severity, &here, problem);
                 }
             }
             if let Some(first) = value_references.insert(variable.value_reference, &variable.name) {
@@ -695,7 +691,7 @@ impl<'a> Checker<'a> {
         let base_type = variable.base_type();
         let is_clock = matches!(variable.kind, VariableKind::Clock(_));
         if variability == Variability::Continuous && !base_type.is_float() {
-            self.error(
+            self.warning(
                 Rule::ContinuousNonFloat,
                 here,
                 format!(
@@ -1223,7 +1219,7 @@ impl<'a> Checker<'a> {
         let missing: Vec<String> = missing.into_iter().map(name).collect();
         let extra: Vec<String> = extra.into_iter().map(name).collect();
         if !missing.is_empty() {
-            self.error(
+            self.warning(
                 Rule::InitialUnknowns,
                 "ModelStructure/InitialUnknown",
                 format!(
@@ -1233,7 +1229,7 @@ impl<'a> Checker<'a> {
             );
         }
         if !extra.is_empty() {
-            self.error(
+            self.warning(
                 Rule::InitialUnknowns,
                 "ModelStructure/InitialUnknown",
                 format!(

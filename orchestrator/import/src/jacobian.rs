@@ -8,7 +8,8 @@
 //!   output that *is* a continuous state (the Reference FMUs' and our plant's outputs) gets the
 //!   exact unit row, whatever its `dependencies` say.
 //! - [`JacobianAssembler`] fills the dense matrix (row-major, unknowns x knowns) from
-//!   `fmi2GetDirectionalDerivative` when the FMU provides it, else by finite differences
+//!   `fmi2GetDirectionalDerivative` (`fmi3GetDirectionalDerivative` for an FMI 3.0 instance
+//!   through its scalar view) when the FMU provides it, else by finite differences
 //!   (forward for a solver's Newton matrix, central for linearization) with steps from the
 //!   variables' nominals. Columns that share no row in the declared pattern are evaluated
 //!   together (Curtis-Powell-Reed grouping), so a sparse Jacobian costs one evaluation per group,
@@ -22,6 +23,7 @@ use std::fmt;
 
 use model_description::{Causality, ModelDescription, VariableKind};
 
+use super::any::AnyInstance;
 use super::error::{FmiError, FmiErrorKind};
 use super::instance::Instance;
 
@@ -477,9 +479,9 @@ impl JacobianAssembler {
     /// Fills `jacobian` (row-major, `unknowns x knowns`) at the instance's current point. For
     /// Model Exchange the instance must be in continuous-time mode (or event mode) with its time,
     /// states and inputs set. Entries outside the declared pattern are zero.
-    pub fn evaluate(
+    pub fn evaluate<U: JacobianUnit>(
         &mut self,
-        instance: &mut Instance,
+        instance: &mut U,
         jacobian: &mut [f64],
     ) -> Result<(), FmiError> {
         let columns = self.layout.knowns.len();
@@ -540,9 +542,9 @@ impl JacobianAssembler {
         }
     }
 
-    fn directional(
+    fn directional<U: JacobianUnit>(
         &mut self,
-        instance: &mut Instance,
+        instance: &mut U,
         jacobian: &mut [f64],
     ) -> Result<(), FmiError> {
         self.steps.fill(1.0);
@@ -571,8 +573,8 @@ impl JacobianAssembler {
     }
 
     /// Derivatives and outputs at the instance's current point into `derivatives`/`outputs`.
-    fn evaluate_point(
-        instance: &mut Instance,
+    fn evaluate_point<U: JacobianUnit>(
+        instance: &mut U,
         output_vrs: &[u32],
         derivatives: &mut [f64],
         outputs: &mut [f64],
@@ -587,9 +589,9 @@ impl JacobianAssembler {
     }
 
     /// Sets the perturbed knowns `v + sign h` of `group` (or the base point for `sign = 0`).
-    fn perturb(
+    fn perturb<U: JacobianUnit>(
         &mut self,
-        instance: &mut Instance,
+        instance: &mut U,
         group: &[usize],
         sign: f64,
     ) -> Result<(), FmiError> {
@@ -621,7 +623,11 @@ impl JacobianAssembler {
     }
 
     /// Undoes [`Self::perturb`] for `group`.
-    fn restore(&mut self, instance: &mut Instance, group: &[usize]) -> Result<(), FmiError> {
+    fn restore<U: JacobianUnit>(
+        &mut self,
+        instance: &mut U,
+        group: &[usize],
+    ) -> Result<(), FmiError> {
         let touches =
             |kind: fn(KnownKind) -> bool| group.iter().any(|&j| kind(self.layout.knowns[j].kind));
         if touches(|k| matches!(k, KnownKind::State { .. })) {
@@ -633,9 +639,9 @@ impl JacobianAssembler {
         Ok(())
     }
 
-    fn differences(
+    fn differences<U: JacobianUnit>(
         &mut self,
-        instance: &mut Instance,
+        instance: &mut U,
         jacobian: &mut [f64],
         central: bool,
     ) -> Result<(), FmiError> {
@@ -679,9 +685,9 @@ impl JacobianAssembler {
         result
     }
 
-    fn difference_groups(
+    fn difference_groups<U: JacobianUnit>(
         &mut self,
-        instance: &mut Instance,
+        instance: &mut U,
         jacobian: &mut [f64],
         central: bool,
         groups: &[Vec<usize>],
@@ -737,3 +743,63 @@ impl JacobianAssembler {
         Ok(())
     }
 }
+
+/// What the assembler calls on an instance: an FMI 2.0 [`Instance`], or an instance of either
+/// standard ([`AnyInstance`]; an FMI 3.0 one through its scalar view, whose layout declares
+/// directional derivatives where the FMU does and its Jacobian's variables are Float64, then
+/// `fmi3GetDirectionalDerivative`, else differences).
+pub trait JacobianUnit {
+    fn name(&self) -> &str;
+    fn model_identifier(&self) -> &str;
+    fn get_directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        dv_known: &[f64],
+        dv_unknown: &mut [f64],
+    ) -> Result<(), FmiError>;
+    fn get_derivatives(&mut self, derivatives: &mut [f64]) -> Result<(), FmiError>;
+    fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError>;
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError>;
+    fn get_continuous_states(&mut self, states: &mut [f64]) -> Result<(), FmiError>;
+    fn set_continuous_states(&mut self, states: &[f64]) -> Result<(), FmiError>;
+}
+
+macro_rules! jacobian_unit {
+    ($($type:ty),*) => {$(
+        impl JacobianUnit for $type {
+            fn name(&self) -> &str {
+                <$type>::name(self)
+            }
+            fn model_identifier(&self) -> &str {
+                <$type>::model_identifier(self)
+            }
+            fn get_directional_derivative(
+                &mut self,
+                unknowns: &[u32],
+                knowns: &[u32],
+                dv_known: &[f64],
+                dv_unknown: &mut [f64],
+            ) -> Result<(), FmiError> {
+                <$type>::get_directional_derivative(self, unknowns, knowns, dv_known, dv_unknown)
+            }
+            fn get_derivatives(&mut self, derivatives: &mut [f64]) -> Result<(), FmiError> {
+                <$type>::get_derivatives(self, derivatives)
+            }
+            fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
+                <$type>::get_real(self, vrs, values)
+            }
+            fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), FmiError> {
+                <$type>::set_real(self, vrs, values)
+            }
+            fn get_continuous_states(&mut self, states: &mut [f64]) -> Result<(), FmiError> {
+                <$type>::get_continuous_states(self, states)
+            }
+            fn set_continuous_states(&mut self, states: &[f64]) -> Result<(), FmiError> {
+                <$type>::set_continuous_states(self, states)
+            }
+        }
+    )*};
+}
+
+jacobian_unit!(Instance, AnyInstance);

@@ -38,16 +38,20 @@
 //! plant.terminate()?;
 //! # Ok(()) }
 //! ```
+mod any;
 pub mod archive;
 mod callbacks;
 mod error;
+pub mod fmi3;
 mod fmu;
 mod instance;
 pub mod jacobian;
 mod library;
 mod me;
+mod me_calls;
 mod trace;
 
+pub use any::{AnyFmu, AnyFmuInfo, AnyInstance, StepEnd, inspect_any};
 pub use error::{FmiError, FmiErrorKind, ImportError};
 pub use fmu::{Fmu, FmuInfo, FmuOptions, Interface, PLATFORM, inspect};
 pub use instance::{FmuState, Instance, InstantiateOptions};

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use cosim_master::me::jacobian::find_output;
 use cosim_master::session;
 use cosim_master::{ContinuousSystem, ModelExchangeSettings, OpenInput, OpenSystem};
-use fmi_import::{Fmu, FmuOptions, JacobianMethod};
+use fmi_import::{AnyFmu, FmuOptions, JacobianMethod};
 use model_description::{BaseType, Causality, VariableKind};
 use nalgebra::DMatrix;
 use ssp_system::ResolvedSystem;
@@ -170,7 +170,7 @@ pub fn open_model(
         .is_some_and(|e| e.eq_ignore_ascii_case("fmu"))
         || path.is_dir();
     if is_fmu {
-        let fmu = Fmu::open_with(path, options).map_err(master)?;
+        let fmu = AnyFmu::open_with(path, options).map_err(master)?;
         OpenSystem::single_fmu(fmu).map_err(master)
     } else {
         let locator = session::locator(fmus, fmu_dirs.to_vec()).map_err(master)?;

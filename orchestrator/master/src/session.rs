@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use fmi_import::{
-    CallTrace, CallTraceStyle, FmiError, Fmu, FmuOptions, ImportError, Instance, InstantiateOptions,
+    AnyFmu, AnyInstance, CallTrace, CallTraceStyle, FmiError, FmuOptions, ImportError,
+    InstantiateOptions,
 };
 use ssp_system::{
     BoundParameter, FmuLocator, LoadedSystem, Location, ParameterValue, ResolvedSystem,
@@ -108,7 +109,9 @@ pub struct OpenSystem {
     /// Kept alive: an .ssp archive is extracted into a directory it owns. `None` for a single
     /// FMU.
     pub loaded: Option<LoadedSystem>,
-    pub fmus: Vec<Fmu>,
+    /// The FMU of each component, FMI 2.0 or 3.0 (an FMI 3.0 FMU is resolved and run through
+    /// its scalar view).
+    pub fmus: Vec<AnyFmu>,
     pub system: ResolvedSystem,
 }
 
@@ -140,9 +143,9 @@ impl OpenSystem {
         let paths = locator.locate_all(&loaded.description)?;
         let fmus = paths
             .iter()
-            .map(|p| Fmu::open_with(p, options))
+            .map(|p| AnyFmu::open_with(p, options))
             .collect::<Result<Vec<_>, _>>()?;
-        let models: Vec<_> = fmus.iter().map(Fmu::model_description).collect();
+        let models: Vec<_> = fmus.iter().map(AnyFmu::model_description).collect();
         let system = resolve(&loaded.description, &models)?;
         Ok(Self {
             loaded: Some(loaded),
@@ -153,7 +156,8 @@ impl OpenSystem {
 
     /// One FMU and nothing else (what `simulate FMU` runs): every input unconnected, the
     /// component named after the model identifier.
-    pub fn single_fmu(fmu: Fmu) -> Result<Self, SessionError> {
+    pub fn single_fmu(fmu: impl Into<AnyFmu>) -> Result<Self, SessionError> {
+        let fmu = fmu.into();
         let name = fmu.model_identifier().to_string();
         let system = ResolvedSystem::single_component(&name, fmu.model_description())?;
         Ok(Self {
@@ -303,7 +307,7 @@ impl OpenSystem {
     }
 
     /// Instantiates every component, with a call trace on stderr if asked.
-    pub fn instantiate(&self, log_fmi_calls: bool) -> Result<Vec<Instance>, SessionError> {
+    pub fn instantiate(&self, log_fmi_calls: bool) -> Result<Vec<AnyInstance>, SessionError> {
         self.fmus
             .iter()
             .zip(&self.system.components)
@@ -318,7 +322,7 @@ impl OpenSystem {
                     logging_on: false,
                     call_trace,
                 };
-                Instance::instantiate_with(fmu, &component.name, options)
+                AnyInstance::instantiate_co_simulation(fmu, &component.name, options)
                     .map_err(SessionError::from)
             })
             .collect()
@@ -436,7 +440,7 @@ impl OpenSystem {
     pub fn instantiate_model_exchange(
         &self,
         log_fmi_calls: bool,
-    ) -> Result<Vec<Instance>, SessionError> {
+    ) -> Result<Vec<AnyInstance>, SessionError> {
         self.fmus
             .iter()
             .zip(&self.system.components)
@@ -451,7 +455,7 @@ impl OpenSystem {
                     logging_on: false,
                     call_trace,
                 };
-                Instance::instantiate_model_exchange(fmu, &component.name, options)
+                AnyInstance::instantiate_model_exchange(fmu, &component.name, options)
                     .map_err(SessionError::from)
             })
             .collect()
@@ -483,7 +487,7 @@ impl OpenSystem {
         observer: &mut dyn RunObserver,
     ) -> Result<ModelExchangeRun, SessionError> {
         let units = self.instantiate_model_exchange(options.log_fmi_calls)?;
-        let models: Vec<_> = self.fmus.iter().map(Fmu::model_description).collect();
+        let models: Vec<_> = self.fmus.iter().map(AnyFmu::model_description).collect();
         let mut master = ModelExchangeMaster::new(&self.system, units, &models, signals, settings)?;
         if options.bare_column_names {
             let prefixes = self.column_prefixes();
@@ -533,7 +537,7 @@ impl OpenSystem {
         fallback: fmi_import::JacobianMethod,
     ) -> Result<crate::me::ContinuousSystem, SessionError> {
         let units = self.instantiate_model_exchange(false)?;
-        let models: Vec<_> = self.fmus.iter().map(Fmu::model_description).collect();
+        let models: Vec<_> = self.fmus.iter().map(AnyFmu::model_description).collect();
         Ok(crate::me::ContinuousSystem::new(
             &self.system,
             units,

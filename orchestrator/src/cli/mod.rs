@@ -15,6 +15,7 @@
 
 mod compare;
 mod info;
+mod info3;
 mod linearize;
 pub mod logger;
 mod model_exchange;

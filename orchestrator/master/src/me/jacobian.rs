@@ -15,7 +15,7 @@
 //!
 //! Everything is allocated in [`SystemJacobian::new`]; an evaluation allocates nothing.
 
-use fmi_import::Instance;
+use fmi_import::AnyInstance as Instance;
 use fmi_import::jacobian::{JacobianAssembler, JacobianLayout, JacobianMethod};
 use model_description::{BaseType, ModelDescription};
 use ssp_system::{ResolvedSystem, Source};

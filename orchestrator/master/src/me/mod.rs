@@ -56,7 +56,7 @@ use std::cell::RefCell;
 use std::io::Write;
 
 use fmi_import::jacobian::JacobianMethod;
-use fmi_import::{FmiError, Instance};
+use fmi_import::{AnyInstance as Instance, FmiError};
 use ssp_system::{BoundParameter, ResolvedSystem, Value};
 
 use self::bdf::{BdfContext, BdfIntegrator, BdfProblem};

@@ -8,7 +8,7 @@
 //! ([`OpenInput`]); it must not be fed by a signal (a signal would overwrite the value set
 //! here at every evaluation).
 
-use fmi_import::Instance;
+use fmi_import::AnyInstance as Instance;
 use fmi_import::jacobian::JacobianMethod;
 use model_description::{BaseType, ModelDescription};
 use ssp_system::{ResolvedSystem, Value};

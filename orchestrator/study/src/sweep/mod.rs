@@ -27,7 +27,7 @@ use std::time::Instant;
 
 use cosim_master::session::{OpenSystem, Silent};
 use cosim_master::{Master, MasterSettings, Retain};
-use fmi_import::Instance;
+use fmi_import::AnyInstance as Instance;
 use model_description::VariableKind;
 use ssp_system::{Location, ParameterValue, ResolvedSystem, Value, bind_value};
 
@@ -660,7 +660,7 @@ impl Sweep {
     }
 
     /// The FMUs of the sweep's components.
-    pub(crate) fn fmus(&self) -> &[fmi_import::Fmu] {
+    pub(crate) fn fmus(&self) -> &[fmi_import::AnyFmu] {
         &self.open.fmus
     }
 

@@ -34,7 +34,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use argmin::core::{CostFunction, Error as ArgminError, Executor, State};
 use argmin::solver::neldermead::NelderMead;
-use fmi_import::Instance;
+use fmi_import::AnyInstance as Instance;
 
 use crate::StudyError;
 use crate::run::{self, ControllerChoice, StudyRequest, SystemChoice};
