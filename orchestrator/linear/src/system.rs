@@ -383,6 +383,14 @@ pub fn linearize(
     open: &OpenSystem,
     request: &LinearizeRequest,
 ) -> Result<LinearizeResult, LinearError> {
+    // Every caller (the command line, the Python package, Ziegler-Nichols) gets this check.
+    for (option, values) in [("--trim", &request.trim), ("--guess", &request.guess)] {
+        if let Some((name, value)) = values.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(LinearError(format!(
+                "{option} {name}={value}: the value must be finite"
+            )));
+        }
+    }
     let all_inputs = all_open_inputs(&open.system);
     let inputs: Vec<String> = if request.inputs.is_empty() {
         all_inputs.clone()

@@ -386,8 +386,6 @@ fn linearize_json(
     no_check: bool,
     bode_file: Option<PathBuf>,
 ) -> PyResult<String> {
-    finite(&trim, "trim")?;
-    finite(&guess, "guess")?;
     py.allow_threads(|| {
         let options = FmuOptions {
             check_model_description: !no_check,
@@ -415,14 +413,6 @@ fn linearize_json(
     })
 }
 
-/// `NAME=VALUE` values must be finite, as the command line's.
-fn finite(values: &[(String, f64)], option: &str) -> PyResult<()> {
-    match values.iter().find(|(_, v)| !v.is_finite()) {
-        Some((name, _)) => Err(error(format!("{option} {name}: the value must be finite"))),
-        None => Ok(()),
-    }
-}
-
 /// The Ziegler-Nichols design of `orchestrator tune --method ziegler-nichols`; returns the JSON
 /// text the command writes to `--output-file`.
 #[pyfunction]
@@ -436,8 +426,6 @@ fn ziegler_nichols_json(
     subsystems: Vec<(String, Vec<String>)>,
     fmus: Vec<String>,
 ) -> PyResult<String> {
-    finite(&trim, "trim")?;
-    finite(&guess, "guess")?;
     py.allow_threads(|| {
         let open = linear::open_model(&plant, &fmus, &[], FmuOptions::default()).map_err(error)?;
         let request = ZieglerNicholsRequest {

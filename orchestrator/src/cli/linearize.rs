@@ -52,7 +52,7 @@ pub struct LinearizeArgs {
     pub no_check: bool,
 }
 
-/// `NAME=VALUE` pairs.
+/// `NAME=VALUE` pairs (a non-finite value is refused by `linear_analysis::system::linearize`).
 pub fn assignments(list: &[String], option: &str) -> CliResult<Vec<(String, f64)>> {
     list.iter()
         .map(|text| {
@@ -62,11 +62,6 @@ pub fn assignments(list: &[String], option: &str) -> CliResult<Vec<(String, f64)
                 .trim()
                 .parse()
                 .map_err(|_| CliError(format!("{option} {text}: {value:?} is not a number")))?;
-            if !value.is_finite() {
-                return Err(CliError(format!(
-                    "{option} {text}: the value must be finite"
-                )));
-            }
             Ok((name.trim().to_string(), value))
         })
         .collect()

@@ -321,6 +321,11 @@ def _names(names: Optional[Sequence[str]], option: str) -> List[str]:
     return [str(n) for n in names]
 
 
+def _fmu_overrides(fmus: Optional[Mapping[str, PathLike]]) -> List[str]:
+    """``{component: path}`` as the command line's ``--fmu COMPONENT=PATH`` texts."""
+    return [f"{c}={os.fspath(p)}" for c, p in (fmus or {}).items()]
+
+
 def _matrix(rows: List[List[float]], shape: Tuple[int, int]) -> np.ndarray:
     return np.array(rows, dtype=np.float64).reshape(shape)
 
@@ -371,7 +376,7 @@ def linearize(model: PathLike, trim: Optional[Mapping[str, float]] = None,
     text = _native.linearize_json(
         os.fspath(model), _pairs(trim, "trim"), _pairs(guess, "guess"),
         _names(inputs, "inputs"), _names(outputs, "outputs"), _names(loops, "loops"),
-        [f"{c}={os.fspath(p)}" for c, p in (fmus or {}).items()], _dirs(fmu_dirs), no_check,
+        _fmu_overrides(fmus), _dirs(fmu_dirs), no_check,
         None if bode is None else os.fspath(bode))
     doc = json.loads(text)
     n, m, p = len(doc["states"]), len(doc["inputs"]), len(doc["outputs"])
@@ -408,7 +413,7 @@ def ziegler_nichols(plant: PathLike, pairs: Sequence[Tuple[str, str]],
     subs = [(str(o), _names(states, "subsystems")) for o, states in (subsystems or {}).items()]
     text = _native.ziegler_nichols_json(
         os.fspath(plant), pair_list, _pairs(trim, "trim"), _pairs(guess, "guess"), subs,
-        [f"{c}={os.fspath(p)}" for c, p in (fmus or {}).items()])
+        _fmu_overrides(fmus))
     return json.loads(text)
 
 
@@ -443,7 +448,7 @@ def tune(spec: PathLike, jobs: Optional[int] = None, max_evaluations: Optional[i
     """
     table, preset, summary, values, names, objective, violated = _native.tune_spec(
         os.fspath(spec), preset_name or "tuned", jobs, max_evaluations, _dirs(system_dirs),
-        [f"{c}={os.fspath(p)}" for c, p in (fmus or {}).items()])
+        _fmu_overrides(fmus))
     return Tuning(table=read_tune_table(table), preset=preset,
                   best=dict(zip(names, values)), objective=objective, violated=list(violated),
                   summary=summary)
